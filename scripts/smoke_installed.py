@@ -7,7 +7,7 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import icub_collab_env  # noqa: E402
-import predictor  # noqa: E402
+import icub_collab_env
+import predictor
 
 print("icub_collab_env", icub_collab_env.__version__, "predictor", predictor.__version__)

@@ -6,9 +6,9 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from pathlib import Path  # noqa: E402
+from pathlib import Path
 
-import pytest  # noqa: E402
+import pytest
 
 SEED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "seed-data"
 

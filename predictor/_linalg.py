@@ -1,0 +1,144 @@
+"""Weight-space Gaussian algebra shared by the ProMP, the duration estimators and online use.
+
+All functions work on the sufficient statistics of an observed block with a diagonal
+observation noise ``R``:
+
+* ``A = Phi^T R^-1 Phi``, shape (..., P, P)
+* ``b = Phi^T R^-1 y``, shape (..., P)
+* ``q = y^T R^-1 y``, shape (...,)
+* ``n`` scalar observations and ``logdet_r = log|R|``
+
+With the prior ``w ~ N(mu, Sigma)`` and ``Sigma = L L^T`` (Cholesky), the matrix
+``B = I + L^T A L`` gives both the posterior over w and, through the matrix determinant lemma
+and the Woodbury identity, the marginal likelihood ``N(y; Phi mu, Phi Sigma Phi^T + R)``
+without ever forming the ``n x n`` matrix or an explicit inverse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+_LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+def _tri_solve(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Solve ``C x = v`` for lower-triangular C (batched, vectors in the last axis)."""
+    if c.ndim == 2:
+        from scipy.linalg import solve_triangular
+
+        return solve_triangular(c, v, lower=True, check_finite=False)
+    return np.linalg.solve(c, v[..., None])[..., 0]
+
+
+def weight_space_terms(
+    mu: NDArray[np.float64],
+    chol_sigma: NDArray[np.float64],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Cholesky factor of ``B = I + L^T A L`` and the whitened innovation.
+
+    Parameters
+    ----------
+    mu : ndarray, shape (P,)
+        Prior mean of the weights.
+    chol_sigma : ndarray, shape (P, P)
+        Lower Cholesky factor L of the prior covariance.
+    a : ndarray, shape (..., P, P)
+        ``Phi^T R^-1 Phi``.
+    b : ndarray, shape (..., P)
+        ``Phi^T R^-1 y``.
+
+    Returns
+    -------
+    c : ndarray, shape (..., P, P)
+        Lower Cholesky factor of B.
+    u : ndarray, shape (..., P)
+        ``C^-1 L^T (b - A mu)``.
+    g : ndarray, shape (..., P)
+        ``b - A mu = Phi^T R^-1 (y - Phi mu)``.
+    """
+    lt_a_l = np.swapaxes(chol_sigma, -1, -2) @ a @ chol_sigma
+    p = mu.shape[-1]
+    bmat = lt_a_l + np.eye(p)
+    c = np.linalg.cholesky(bmat)
+    g = b - np.einsum("...ij,j->...i", a, mu)
+    v = np.einsum("ji,...j->...i", chol_sigma, g)  # L^T g
+    u = _tri_solve(c, v)
+    return c, u, g
+
+
+def log_marginal(
+    mu: NDArray[np.float64],
+    chol_sigma: NDArray[np.float64],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    q: NDArray[np.float64] | float,
+    n: int | NDArray[np.float64],
+    logdet_r: NDArray[np.float64] | float,
+) -> NDArray[np.float64]:
+    """Log of ``N(y; Phi mu, Phi Sigma Phi^T + R)`` from sufficient statistics.
+
+    Parameters
+    ----------
+    mu : ndarray, shape (P,)
+        Prior weight mean.
+    chol_sigma : ndarray, shape (P, P)
+        Lower Cholesky factor of the prior weight covariance.
+    a, b : ndarray, shapes (..., P, P) and (..., P)
+        Sufficient statistics ``Phi^T R^-1 Phi`` and ``Phi^T R^-1 y``.
+    q : float or ndarray, shape (...)
+        ``y^T R^-1 y``.
+    n : int or ndarray
+        Number of scalar observations.
+    logdet_r : float or ndarray
+        ``log |R|``.
+
+    Returns
+    -------
+    ll : ndarray, shape (...)
+        Log marginal likelihood.
+    """
+    c, u, g = weight_space_terms(mu, chol_sigma, a, b)
+    # r^T R^-1 r with r = y - Phi mu, expanded in the sufficient statistics.
+    r_r = q - 2.0 * (b @ mu) + np.einsum("...i,i->...", np.einsum("...ij,j->...i", a, mu), mu)
+    # Woodbury: r^T (R + Phi Sigma Phi^T)^-1 r = r^T R^-1 r - u^T u.
+    quad = r_r - np.einsum("...i,...i->...", u, u)
+    # Determinant lemma: |R + Phi Sigma Phi^T| = |R| |I + L^T Phi^T R^-1 Phi L|.
+    logdet = logdet_r + 2.0 * np.log(np.diagonal(c, axis1=-2, axis2=-1)).sum(axis=-1)
+    return -0.5 * (n * _LOG_2PI + logdet + quad)
+
+
+def posterior_from_stats(
+    mu: NDArray[np.float64],
+    chol_sigma: NDArray[np.float64],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Posterior mean and covariance of w in weight space (information form).
+
+    Parameters
+    ----------
+    mu : ndarray, shape (P,)
+        Prior weight mean.
+    chol_sigma : ndarray, shape (P, P)
+        Lower Cholesky factor of the prior covariance.
+    a, b : ndarray, shapes (P, P) and (P,)
+        Sufficient statistics of the observed block.
+
+    Returns
+    -------
+    mean : ndarray, shape (P,)
+        ``mu + Sigma_post Phi^T R^-1 (y - Phi mu)``.
+    cov : ndarray, shape (P, P)
+        ``Sigma_post = L B^-1 L^T = (L C^-T)(L C^-T)^T``.
+    """
+    from scipy.linalg import solve_triangular
+
+    c, u, _ = weight_space_terms(mu, chol_sigma, a, b)
+    # L C^-T: solve C X^T = L^T for X^T.
+    lct = solve_triangular(c, chol_sigma.T, lower=True, check_finite=False).T
+    mean = mu + lct @ u
+    cov = lct @ lct.T
+    return mean, 0.5 * (cov + cov.T)

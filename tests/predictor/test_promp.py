@@ -1,0 +1,138 @@
+"""Core ProMP: basis, learning, conditioning, likelihood (issue 4, items 1-4)."""
+
+import numpy as np
+import pytest
+from scipy.stats import multivariate_normal
+
+from predictor.basis import RBFBasis, block_design
+from predictor.promp import NotFittedError, ProMP
+
+
+def make_demos(rng, n=6, d=3, lengths=(40, 55, 70)):
+    demos, times = [], []
+    for i in range(n):
+        k = lengths[i % len(lengths)]
+        t = np.linspace(0, 1, k)
+        amp = 1 + 0.2 * rng.standard_normal(d)
+        y = np.stack([amp[j] * np.sin(np.pi * t * (j + 1) / 2) for j in range(d)], axis=1)
+        y[:, -1] += 0.5 * y[:, 0]  # correlated dims
+        demos.append(y + 1e-3 * rng.standard_normal(y.shape))
+        times.append(t * (0.5 + 0.1 * i))
+    return demos, times
+
+
+def test_basis_normalised_and_2017_settings():
+    b = RBFBasis(5, layout="2017")
+    np.testing.assert_allclose(b.centers, [0, 0.2, 0.4, 0.6, 0.8])
+    assert b.h == pytest.approx(1 / 25)
+    phi = b(np.linspace(0, 1, 11))
+    np.testing.assert_allclose(phi.sum(axis=1), 1.0)
+    big = block_design(phi, 3)
+    assert big.shape == (33, 15)
+    np.testing.assert_array_equal(big[11:22, 5:10], phi)
+    with pytest.raises(ValueError, match="layout"):
+        RBFBasis(5, layout="foo")
+
+
+def test_fit_shapes_and_pd_cov_with_two_demos():
+    rng = np.random.default_rng(0)
+    demos, times = make_demos(rng, n=2)
+    m = ProMP(n_basis=8).fit(demos, times)
+    assert m.weight_mean_.shape == (24,)
+    assert m.weight_cov_.shape == (24, 24)
+    assert np.all(np.linalg.eigvalsh(m.weight_cov_) > 0)
+    np.testing.assert_allclose(m.durations_, [times[0][-1], times[1][-1]])
+
+
+def test_fit_reproduces_mean_shape():
+    rng = np.random.default_rng(1)
+    demos, times = make_demos(rng, n=10)
+    m = ProMP(n_basis=12).fit(demos, times)
+    z = np.linspace(0, 1, 30)
+    truth = np.mean([np.interp(z, np.linspace(0, 1, len(y)), y[:, 0]) for y in demos], axis=0)
+    np.testing.assert_allclose(m.mean_trajectory(z)[:, 0], truth, atol=0.01)
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ([np.zeros((10, 2))], "at least 2 demonstrations"),
+        ([np.zeros((10, 2)), np.full((10, 2), np.nan)], "finite"),
+        ([np.zeros((10, 2)), np.zeros((10, 3))], "dimensions"),
+        ([np.zeros((10, 2)), np.zeros((1, 2))], "at least 2 samples"),
+        ([np.zeros((10, 2)), np.zeros((0, 2))], "at least 2 samples"),
+        ([np.ones((10, 2)), np.ones((10, 2))], "no variance"),
+    ],
+)
+def test_fit_bad_input(bad, match):
+    with pytest.raises(ValueError, match=match):
+        ProMP(n_basis=4).fit(bad)
+
+
+def test_unfitted_raises():
+    with pytest.raises(NotFittedError, match="not fitted"):
+        ProMP().mean_trajectory([0.0, 1.0])
+
+
+def test_zero_noise_conditioning_reproduces_observations():
+    rng = np.random.default_rng(2)
+    demos, times = make_demos(rng)
+    prior = ProMP(n_basis=8).fit(demos, times)
+    mu0, cov0 = prior.weight_mean_.copy(), prior.weight_cov_.copy()
+    z = np.array([0.1, 0.5, 0.9])
+    y = np.array([[0.2, 0.1, 0.3], [0.8, 0.5, 1.0], [1.0, 0.9, 1.2]])
+    post = prior.condition(z, y, noise=0.0)
+    np.testing.assert_allclose(post.mean_trajectory(z), y, atol=1e-8)
+    assert np.max(np.abs(post.cov_trajectory(z))) < 1e-8
+    # the prior is untouched and the posterior is a new object
+    assert post is not prior
+    np.testing.assert_array_equal(prior.weight_mean_, mu0)
+    np.testing.assert_array_equal(prior.weight_cov_, cov0)
+
+
+def test_condition_forms_agree_and_subset_dims_predict_others():
+    rng = np.random.default_rng(3)
+    demos, times = make_demos(rng, n=12)
+    prior = ProMP(n_basis=6).fit(demos, times)
+    test = demos[0]
+    z = np.linspace(0, 1, len(test))[:20]
+    # observation-space form (few obs) vs information form (many obs) on the same data
+    few = prior.condition(z[:4], test[:4], noise=1e-4)
+    s = prior.sufficient_statistics(z[:4], test[:4], noise=1e-4)
+    from predictor._linalg import posterior_from_stats
+
+    mu, cov = posterior_from_stats(prior.weight_mean_, prior.weight_chol_, s["a"], s["b"])
+    np.testing.assert_allclose(few.weight_mean_, mu, atol=1e-8)
+    np.testing.assert_allclose(few.weight_cov_, cov, atol=1e-10)
+    # observe dim 0 only: the correlated dim 2 must get closer to the truth than the prior
+    post = prior.condition(z, test[:20, [0]], dims=[0], noise=1e-4)
+    zz = np.linspace(0, 1, len(test))
+    err_post = np.abs(post.mean_trajectory(zz)[:, 2] - test[:, 2]).mean()
+    err_prior = np.abs(prior.mean_trajectory(zz)[:, 2] - test[:, 2]).mean()
+    assert err_post < 0.7 * err_prior
+
+
+def test_log_likelihood_matches_scipy():
+    rng = np.random.default_rng(4)
+    demos, times = make_demos(rng, n=8)
+    model = ProMP(n_basis=5).fit(demos, times)
+    z = np.array([0.0, 0.3, 0.35, 0.8])
+    y = demos[1][[0, 10, 12, 30]][:, [0, 2]]
+    noise = np.array([1e-3, 5e-3, 2e-2])
+    ll = model.log_likelihood(z, y, dims=[0, 2], noise=noise)
+    phi = block_design(model.design(z), 3)
+    rows = np.r_[0:4, 8:12]
+    big = phi[rows]
+    cov = big @ model.weight_cov_ @ big.T + np.diag(np.repeat(noise[[0, 2]], 4))
+    ref = multivariate_normal(big @ model.weight_mean_, cov).logpdf(y.T.ravel())
+    assert ll == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+def test_sample_statistics():
+    rng = np.random.default_rng(5)
+    demos, times = make_demos(rng, n=10)
+    model = ProMP(n_basis=6).fit(demos, times)
+    z = np.linspace(0, 1, 7)
+    s = model.sample_trajectories(z, 4000, np.random.default_rng(0))
+    np.testing.assert_allclose(s.mean(axis=0), model.mean_trajectory(z), atol=0.02)
+    np.testing.assert_allclose(s.std(axis=0), model.std_trajectory(z), rtol=0.1, atol=1e-3)

@@ -1,0 +1,198 @@
+"""Time modulation: onset detection, duration priors and duration estimators.
+
+The 2017 work rescales time with one factor alpha = s_bar / T per movement (equation (6) of
+[1]) and estimates it from the first observed samples with four methods: the mean training
+alpha, maximum likelihood over candidate alphas, minimum distance to the mean trajectory, and a
+regression of alpha on the displacement during the first n_o samples. This module implements
+them, on a grid of candidate durations, together with the Bayesian estimator used by default:
+a posterior over the grid combining a log-normal prior fitted to the training durations with
+the ProMP marginal likelihood of the observed block.
+
+Human reaching movements start after a variable wait. When an onset threshold is set, the phase
+is ``z = max(t - t_onset, 0) / T``: the wait and the movement duration are modelled separately
+(two-parameter time warp), and only T is uncertain once the onset has been seen.
+
+References
+----------
+.. [1] O. Dermy et al., "Prediction of intention during interaction with iCub with
+   Probabilistic Movement Primitives", Frontiers in Robotics and AI 4:45, 2017.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "DURATION_METHODS",
+    "DurationEstimate",
+    "LogNormalPrior",
+    "detect_onset",
+    "duration_grid",
+    "fit_alpha_regression",
+]
+
+#: Valid names of the duration (time-modulation) estimators.
+DURATION_METHODS: tuple[str, ...] = ("bayes", "mean", "ml", "distance", "model")
+
+
+def check_method(name: str) -> str:
+    """Return ``name`` if it is a valid estimator, else raise a ValueError listing them."""
+    if name not in DURATION_METHODS:
+        raise ValueError(f"unknown duration method {name!r}; valid methods are {DURATION_METHODS}")
+    return name
+
+
+def detect_onset(t: ArrayLike, y: ArrayLike, threshold: float, lead: float = 0.0) -> float | None:
+    """Time at which the movement leaves its start point.
+
+    Parameters
+    ----------
+    t : array-like, shape (n,)
+        Time stamps relative to the start of the recording (s).
+    y : array-like, shape (n, d)
+        Positions (m).
+    threshold : float
+        Distance from the first sample (m) that marks the onset.
+    lead : float
+        Seconds subtracted from the crossing time (the movement starts slightly before the
+        threshold is crossed).
+
+    Returns
+    -------
+    onset : float or None
+        Onset time (s), clipped at 0, or None if the threshold has not been crossed.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    dist = np.linalg.norm(y - y[0], axis=1)
+    above = np.flatnonzero(dist > threshold)
+    if above.size == 0:
+        return None
+    return max(float(t[above[0]]) - lead, 0.0)
+
+
+@dataclass(frozen=True)
+class LogNormalPrior:
+    """Log-normal prior over durations fitted to training durations.
+
+    Parameters
+    ----------
+    mu : float
+        Mean of log T.
+    sigma : float
+        Standard deviation of log T.
+    """
+
+    mu: float
+    sigma: float
+
+    @classmethod
+    def fit(cls, durations: ArrayLike, min_sigma: float = 0.05) -> LogNormalPrior:
+        """Maximum-likelihood fit (sigma floored at ``min_sigma``).
+
+        Parameters
+        ----------
+        durations : array-like, shape (N,)
+            Positive training durations (s).
+        min_sigma : float
+            Floor on sigma (two or three durations can be almost equal).
+
+        Returns
+        -------
+        prior : LogNormalPrior
+        """
+        d = np.asarray(durations, dtype=float).ravel()
+        if d.size == 0 or np.any(~np.isfinite(d)) or np.any(d <= 0):
+            raise ValueError(f"durations must be positive and finite, got {d}")
+        logd = np.log(d)
+        return cls(float(logd.mean()), float(max(logd.std(), min_sigma)))
+
+    def logpdf(self, t: ArrayLike) -> NDArray[np.float64]:
+        """Log density of durations t (s), shape like t."""
+        t = np.asarray(t, dtype=float)
+        z = (np.log(t) - self.mu) / self.sigma
+        return -0.5 * z * z - np.log(t * self.sigma * np.sqrt(2 * np.pi))
+
+
+def duration_grid(durations: ArrayLike, n: int = 60, margin: float = 1.5) -> NDArray[np.float64]:
+    """Geometric grid of candidate durations covering the training range.
+
+    Parameters
+    ----------
+    durations : array-like
+        Training durations (s) of all tasks.
+    n : int
+        Number of candidates.
+    margin : float
+        The grid spans ``[min / margin, max * margin]``.
+
+    Returns
+    -------
+    grid : ndarray, shape (n,)
+    """
+    d = np.asarray(durations, dtype=float).ravel()
+    if n < 2:
+        raise ValueError(f"the duration grid needs at least 2 candidates, got {n}")
+    return np.geomspace(d.min() / margin, d.max() * margin, int(n))
+
+
+def fit_alpha_regression(displacements: ArrayLike, durations: ArrayLike) -> tuple[float, float]:
+    """Linear regression of alpha = 1 / T on the displacement of the first samples.
+
+    The 2017 ``model`` estimator (section 2.3.2 of [1]): ``alpha = a + b * delta`` with delta
+    the distance travelled during the first n_o samples of each training demonstration.
+
+    Parameters
+    ----------
+    displacements : array-like, shape (N,)
+        Displacement (m) of each training demonstration after n_o samples.
+    durations : array-like, shape (N,)
+        Durations (s) of the same demonstrations.
+
+    Returns
+    -------
+    a, b : float
+        Intercept and slope.
+    """
+    x = np.asarray(displacements, dtype=float).ravel()
+    alpha = 1.0 / np.asarray(durations, dtype=float).ravel()
+    if np.ptp(x) < 1e-12:
+        return float(alpha.mean()), 0.0
+    b, a = np.polyfit(x, alpha, 1)
+    return float(a), float(b)
+
+
+@dataclass(frozen=True)
+class DurationEstimate:
+    """Estimate of the movement duration of one task.
+
+    Attributes
+    ----------
+    method : str
+        Name of the estimator.
+    duration : float
+        Point estimate of the duration after the onset (s): MAP for ``bayes``.
+    duration_mean : float
+        Posterior mean (``bayes``) or the point estimate (others).
+    onset : float
+        Onset time used (s after the start of the recording).
+    grid : ndarray, shape (J,)
+        Candidate durations.
+    log_posterior : ndarray, shape (J,)
+        Normalised log posterior over the grid (``bayes``), or the criterion for others.
+    """
+
+    method: str
+    duration: float
+    duration_mean: float
+    onset: float
+    grid: NDArray[np.float64]
+    log_posterior: NDArray[np.float64]
+
+    @property
+    def end_time(self) -> float:
+        """Predicted end of the movement (s after the start of the recording)."""
+        return self.onset + self.duration_mean

@@ -1,0 +1,684 @@
+"""Recognition of the intended task among K ProMPs and prediction of the continuation.
+
+:class:`IntentionModel` learns one :class:`~predictor.promp.ProMP` per task together with the
+distribution of its durations. Given the first samples of a new movement it returns the
+posterior probability of each task (the duration marginalised over a grid), the duration
+estimate and the predicted continuation to the predicted end, with per-time covariance bands
+and the predicted goal.
+
+References
+----------
+.. [1] O. Dermy et al., "Prediction of intention during interaction with iCub with
+   Probabilistic Movement Primitives", Frontiers in Robotics and AI 4:45, 2017.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import logsumexp
+
+from .duration import (
+    DurationEstimate,
+    LogNormalPrior,
+    check_method,
+    detect_onset,
+    duration_grid,
+    fit_alpha_regression,
+)
+from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories, phases_from_times
+
+__all__ = ["IntentionModel", "Prediction", "Recognition"]
+
+_LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """Posterior over tasks given an observed block.
+
+    Attributes
+    ----------
+    tasks : tuple of str
+        Task names, in model order.
+    posterior : ndarray, shape (K,)
+        Posterior probability of each task.
+    log_evidence : ndarray, shape (K,)
+        Log marginal likelihood of the block under each task (duration marginalised for
+        ``bayes``, at the estimated duration otherwise).
+    durations : dict of str to DurationEstimate
+        Duration estimate under each task.
+    """
+
+    tasks: tuple[str, ...]
+    posterior: NDArray[np.float64]
+    log_evidence: NDArray[np.float64]
+    durations: dict[str, DurationEstimate] = field(repr=False)
+
+    @property
+    def map_task(self) -> str:
+        """Most probable task."""
+        return self.tasks[int(np.argmax(self.posterior))]
+
+    @property
+    def confidence(self) -> float:
+        """Posterior probability of the most probable task."""
+        return float(np.max(self.posterior))
+
+    @property
+    def margin(self) -> float:
+        """Difference between the two largest task probabilities."""
+        p = np.sort(self.posterior)[::-1]
+        return float(p[0] - (p[1] if p.size > 1 else 0.0))
+
+    @property
+    def entropy(self) -> float:
+        """Entropy of the task posterior (nats)."""
+        p = self.posterior[self.posterior > 0]
+        return float(-(p * np.log(p)).sum())
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Predicted continuation of a movement.
+
+    Attributes
+    ----------
+    task : str
+        Task whose ProMP produced the prediction (``"mixture"`` for a mixture).
+    times : ndarray, shape (n_points,)
+        Time stamps from the last observed sample to the predicted end (s after the first
+        observed sample).
+    mean : ndarray, shape (n_points, D)
+        Predicted mean trajectory.
+    cov : ndarray, shape (n_points, D, D)
+        Per-time covariance of the prediction.
+    end_time : float
+        Predicted end of the movement (s after the first observed sample).
+    onset : float
+        Onset time used (s).
+    goal_mean : ndarray, shape (D,)
+        Predicted end point.
+    goal_cov : ndarray, shape (D, D)
+        Covariance of the end point.
+    recognition : Recognition
+        The task posterior behind the prediction.
+    """
+
+    task: str
+    times: NDArray[np.float64]
+    mean: NDArray[np.float64]
+    cov: NDArray[np.float64]
+    end_time: float
+    onset: float
+    goal_mean: NDArray[np.float64]
+    goal_cov: NDArray[np.float64]
+    recognition: Recognition = field(repr=False)
+
+    @property
+    def std(self) -> NDArray[np.float64]:
+        """Per-time standard deviation of each dimension, shape (n_points, D)."""
+        return np.sqrt(np.maximum(np.diagonal(self.cov, axis1=1, axis2=2), 0.0))
+
+
+def batched_log_marginal(
+    mu: NDArray[np.float64],
+    chol: NDArray[np.float64],
+    gram: NDArray[np.float64],
+    cross: NDArray[np.float64],
+    sumsq: NDArray[np.float64],
+    noise: NDArray[np.float64],
+    n_samples: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Log marginal likelihood of one block for J candidate phase maps.
+
+    The observation noise is diagonal with one variance per observed dimension, so
+    ``A = Phi^T R^-1 Phi`` is block-diagonal with blocks ``G / r_d`` (``G = phi^T phi``).
+
+    Parameters
+    ----------
+    mu : ndarray, shape (d * M,)
+        Prior weight mean of the observed dimensions.
+    chol : ndarray, shape (d * M, d * M)
+        Cholesky factor of their prior weight covariance.
+    gram : ndarray, shape (J, M, M)
+        ``phi^T phi`` for each candidate.
+    cross : ndarray, shape (J, M, d)
+        ``phi^T y`` for each candidate.
+    sumsq : ndarray, shape (d,)
+        ``sum_t y_t^2`` per dimension.
+    noise : ndarray, shape (d,)
+        Observation noise variances.
+    n_samples : int
+        Number of observed time steps.
+
+    Returns
+    -------
+    ll : ndarray, shape (J,)
+        Log marginal likelihoods.
+    c : ndarray, shape (J, dM, dM)
+        Cholesky factors of ``B = I + L^T A L``.
+    u : ndarray, shape (J, dM)
+        Whitened innovations ``C^-1 L^T Phi^T R^-1 (y - Phi mu)``.
+    """
+    m = gram.shape[-1]
+    d = noise.shape[0]
+    p = m * d
+    lt_a_l = np.zeros((gram.shape[0], p, p))
+    v = np.zeros((gram.shape[0], p))
+    r_r = np.zeros(gram.shape[0])
+    for k in range(d):
+        lk = chol[k * m : (k + 1) * m]  # (M, P)
+        muk = mu[k * m : (k + 1) * m]
+        gl = gram @ lk  # (J, M, P)
+        lt_a_l += np.swapaxes(gl, 1, 2) @ lk / noise[k]
+        gk = (cross[:, :, k] - gram @ muk) / noise[k]  # (J, M): Phi^T R^-1 (y - Phi mu)
+        v += gk @ lk
+        r_r += (sumsq[k] - 2.0 * cross[:, :, k] @ muk + (gram @ muk) @ muk) / noise[k]
+    idx = np.arange(p)
+    lt_a_l[:, idx, idx] += 1.0
+    c = np.linalg.cholesky(lt_a_l)
+    u = np.linalg.solve(c, v[..., None])[..., 0]
+    # Equation (4) of the weight-space identities: Woodbury for the quadratic form and the
+    # matrix determinant lemma for log |Phi Sigma Phi^T + R| (see predictor._linalg).
+    quad = r_r - np.einsum("ji,ji->j", u, u)
+    logdet = n_samples * np.log(noise).sum() + 2.0 * np.log(np.diagonal(c, axis1=1, axis2=2)).sum(
+        axis=1
+    )
+    ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
+    return ll, c, u
+
+
+class IntentionModel:
+    """K-task ProMP model: learn, recognise, estimate the duration, predict.
+
+    Parameters
+    ----------
+    n_basis : int
+        Basis functions per dimension.
+    width : float or None
+        Basis width (variance); None for the layout's default.
+    layout : {"uniform", "2017"}
+        Basis layout.
+    prior_strength : float
+        Normal-inverse-Wishart pseudo-count of the weight covariance.
+    noise : float, array-like of shape (D,), or None
+        Observation noise variance per dimension used for inference (units squared). None
+        uses each ProMP's residual variance times ``noise_inflation``.
+    noise_inflation : float
+        Factor applied to the noise variances. Successive residuals at 100 Hz are strongly
+        correlated; a factor ``(1 + rho) / (1 - rho)`` (AR(1) effective sample size) keeps the
+        likelihood from being over-confident.
+    duration_method : {"bayes", "mean", "ml", "distance", "model"}
+        Time-modulation estimator (see :mod:`predictor.duration`).
+    n_durations : int
+        Number of candidate durations of the grid.
+    onset_threshold : float or None
+        Distance (m) from the start point that marks the movement onset; None makes the
+        phase start with the recording (the 2017 time modulation).
+    onset_dims : sequence of int
+        Dimensions (positions) used to detect the onset and by the ``model`` estimator.
+    max_dwell : int or None
+        Keep at most this many observed samples before the onset in the likelihood and the
+        conditioning (they all sit at phase 0 and are strongly correlated).
+    recognition_dims : sequence of int or None
+        Dimensions used for the task likelihood (default all observed dimensions).
+    duration_dims : sequence of int or None
+        Dimensions used for the duration posterior (default ``recognition_dims``).
+    point_estimate : {"mean", "map"}
+        Duration used for the prediction with ``bayes``: posterior mean or MAP.
+
+    Attributes
+    ----------
+    tasks_ : tuple of str
+    promps_ : dict of str to ProMP
+    duration_priors_ : dict of str to LogNormalPrior
+    grid_ : ndarray, shape (n_durations,)
+    n_dims_ : int
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.linspace(0, 1, 60)
+    >>> demos = {
+    ...     "up": [np.c_[t, (1 + 0.1 * rng.standard_normal()) * t] for _ in range(4)],
+    ...     "down": [np.c_[t, -(1 + 0.1 * rng.standard_normal()) * t] for _ in range(4)],
+    ... }
+    >>> model = IntentionModel(n_basis=6, noise=1e-4, onset_threshold=None).fit(demos, dt=0.01)
+    >>> model.recognise(t[:20] * 0.59, demos["up"][0][:20]).map_task
+    'up'
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 12,
+        width: float | None = None,
+        layout: str = "uniform",
+        prior_strength: float = 1.0,
+        noise: float | ArrayLike | None = None,
+        noise_inflation: float = 1.0,
+        duration_method: str = "bayes",
+        n_durations: int = 60,
+        onset_threshold: float | None = 0.005,
+        onset_dims: Sequence[int] = (0, 1, 2),
+        max_dwell: int | None = None,
+        recognition_dims: Sequence[int] | None = None,
+        duration_dims: Sequence[int] | None = None,
+        point_estimate: str = "mean",
+    ) -> None:
+        self.n_basis = n_basis
+        self.width = width
+        self.layout = layout
+        self.prior_strength = prior_strength
+        self.noise = noise
+        self.noise_inflation = noise_inflation
+        self.duration_method = duration_method
+        self.n_durations = n_durations
+        self.onset_threshold = onset_threshold
+        self.onset_dims = onset_dims
+        self.max_dwell = max_dwell
+        self.recognition_dims = recognition_dims
+        self.duration_dims = duration_dims
+        self.point_estimate = point_estimate
+
+    # ------------------------------------------------------------------ learning
+    def _onset_dims(self, n_dims: int) -> list[int]:
+        return [d for d in self.onset_dims if d < n_dims] or list(range(n_dims))
+
+    def fit(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]] | None = None,
+        dt: float | None = None,
+    ) -> IntentionModel:
+        """Learn one ProMP and one duration prior per task.
+
+        Parameters
+        ----------
+        demos : mapping of str to sequence of array-like, each shape (n_i, D)
+            Demonstrations of each task (at least two per task).
+        times : mapping of str to sequence of array-like, each shape (n_i,), optional
+            Time stamps (s) of each demonstration; default samples ``dt`` apart.
+        dt : float, optional
+            Sampling period when ``times`` is None (default 0.01 s).
+
+        Returns
+        -------
+        self : IntentionModel
+        """
+        check_method(self.duration_method)
+        if self.point_estimate not in ("mean", "map"):
+            raise ValueError(f"point_estimate must be 'mean' or 'map', got {self.point_estimate!r}")
+        if not isinstance(demos, Mapping) or len(demos) == 0:
+            raise ValueError(
+                "demos must be a non-empty mapping {task name: list of demonstrations}, "
+                f"got {type(demos).__name__}"
+            )
+        if not (np.isfinite(self.noise_inflation) and self.noise_inflation > 0):
+            raise ValueError(f"noise_inflation must be > 0, got {self.noise_inflation!r}")
+        self.tasks_ = tuple(demos)
+        self.promps_: dict[str, ProMP] = {}
+        self.duration_priors_: dict[str, LogNormalPrior] = {}
+        self.train_: dict[str, tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]] = {}
+        n_dims = None
+        all_durations = []
+        for task in self.tasks_:
+            try:
+                ys, ts = check_trajectories(
+                    demos[task], None if times is None else times[task], dt, n_dims
+                )
+            except ValueError as exc:
+                raise ValueError(f"task {task!r}: {exc}") from exc
+            n_dims = ys[0].shape[1]
+            ts = [t - t[0] for t in ts]
+            od = self._onset_dims(n_dims)
+            onsets = np.zeros(len(ys))
+            if self.onset_threshold is not None:
+                for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
+                    on = detect_onset(t, y[:, od], self.onset_threshold)
+                    # a demonstration that never leaves its start keeps the onset at 0
+                    onsets[i] = 0.0 if on is None or on >= t[-1] else on
+            promp = ProMP(
+                n_basis=self.n_basis,
+                width=self.width,
+                layout=self.layout,
+                prior_strength=self.prior_strength,
+            )
+            try:
+                promp.fit(ys, ts, onsets=onsets)
+            except ValueError as exc:
+                raise ValueError(f"task {task!r}: {exc}") from exc
+            self.promps_[task] = promp
+            self.duration_priors_[task] = LogNormalPrior.fit(promp.durations_)
+            self.train_[task] = (ys, ts)
+            all_durations.append(promp.durations_)
+        self.n_dims_ = int(n_dims)
+        self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
+        self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
+        return self
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "promps_"):
+            raise NotFittedError(
+                "this IntentionModel is not fitted yet; call fit(demos, ...) first"
+            )
+
+    def _noise(self, task: str) -> NDArray[np.float64]:
+        if self.noise is None:
+            base = self.promps_[task].noise_
+        else:
+            base = np.broadcast_to(np.asarray(self.noise, dtype=float), (self.n_dims_,))
+        return base * float(self.noise_inflation)
+
+    def _sub_prior(self, task: str, dims: tuple[int, ...]) -> tuple:
+        key = (task, dims)
+        if key not in self._chol_cache:
+            pm = self.promps_[task]
+            m = pm.basis.n_basis
+            idx = np.concatenate([np.arange(d * m, (d + 1) * m) for d in dims])
+            cov = pm.weight_cov_[np.ix_(idx, idx)]
+            self._chol_cache[key] = (pm.weight_mean_[idx], np.linalg.cholesky(cov))
+        return self._chol_cache[key]
+
+    # ------------------------------------------------------------------ inference helpers
+    def _prepare(
+        self, t: ArrayLike, y: ArrayLike, dims: Sequence[int] | None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[int], float | None]:
+        self._check_fitted()
+        obs_dims = list(range(self.n_dims_)) if dims is None else [int(d) for d in dims]
+        if any(d < 0 or d >= self.n_dims_ for d in obs_dims) or len(set(obs_dims)) != len(obs_dims):
+            raise ValueError(
+                f"observed dims must be distinct indices in [0, {self.n_dims_}), got {obs_dims}"
+            )
+        yy = _as_2d_finite(y, "observations", len(obs_dims))
+        tt = np.asarray(t, dtype=float).ravel()
+        if tt.shape[0] != yy.shape[0]:
+            raise ValueError(
+                f"times must have one entry per observation ({yy.shape[0]}), got {tt.shape[0]}"
+            )
+        if yy.shape[0] == 0:
+            raise ValueError("the observed block must contain at least one sample, got 0")
+        if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0):
+            raise ValueError("observation times must be finite and strictly increasing")
+        longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
+        if tt[-1] - tt[0] > 3.0 * longest:
+            raise ValueError(
+                f"the observed block lasts {tt[-1] - tt[0]:.3g} s, longer than any training "
+                f"demonstration can explain (longest {longest:.3g} s)"
+            )
+        tt = tt - tt[0]
+        onset: float | None = 0.0
+        if self.onset_threshold is not None:
+            od = [obs_dims.index(d) for d in self._onset_dims(self.n_dims_) if d in obs_dims]
+            if not od:
+                raise ValueError("onset detection needs the onset dims among the observed dims")
+            onset = detect_onset(tt, yy[:, od], self.onset_threshold)
+        if onset is not None and self.max_dwell is not None:
+            first = max(int(np.searchsorted(tt, onset)) - int(self.max_dwell), 0)
+            tt, yy = tt[first:], yy[first:]
+        return tt, yy, obs_dims, onset
+
+    def _grid_stats(
+        self, tt: NDArray[np.float64], yy: NDArray[np.float64], onset: float | None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        grid = self.grid_
+        on = tt[-1] if onset is None else onset
+        z = np.maximum(tt - on, 0.0)[None, :] / grid[:, None]  # (J, n)
+        phi = self.promps_[self.tasks_[0]].basis(z)  # (J, n, M)
+        gram = np.swapaxes(phi, 1, 2) @ phi
+        cross = np.swapaxes(phi, 1, 2) @ yy
+        # the movement is not over before its last observed sample
+        allowed = grid >= (tt[-1] - on) if onset is not None else np.ones(grid.size, bool)
+        if not allowed.any():
+            allowed[-1] = True
+        return z, gram, cross, allowed
+
+    def _task_loglik(
+        self,
+        task: str,
+        gram: NDArray[np.float64],
+        cross: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        obs_dims: list[int],
+        use_dims: Sequence[int] | None,
+    ) -> NDArray[np.float64]:
+        dims = tuple(obs_dims) if use_dims is None else tuple(int(d) for d in use_dims)
+        if not set(dims) <= set(obs_dims):
+            raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
+        cols = [obs_dims.index(d) for d in dims]
+        mu, chol = self._sub_prior(task, dims)
+        noise = self._noise(task)[list(dims)]
+        ll, _, _ = batched_log_marginal(
+            mu, chol, gram, cross[:, :, cols], (yy[:, cols] ** 2).sum(axis=0), noise, yy.shape[0]
+        )
+        return ll
+
+    def _estimate(
+        self,
+        task: str,
+        method: str,
+        tt: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        obs_dims: list[int],
+        onset: float | None,
+        stats: tuple,
+        n_observed: int,
+    ) -> tuple[DurationEstimate, float]:
+        z, gram, cross, allowed = stats
+        grid = self.grid_
+        on = float(tt[-1] if onset is None else onset)
+        if onset is None:
+            # not moving yet: the onset lies in the future; use the typical training onset
+            on = max(on, float(np.median(self.promps_[task].onsets_)))
+        rec_dims = self.recognition_dims
+        dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
+        ll_rec = self._task_loglik(task, gram, cross, yy, obs_dims, rec_dims)
+        ll_dur = (
+            ll_rec
+            if dur_dims == rec_dims
+            else self._task_loglik(task, gram, cross, yy, obs_dims, dur_dims)
+        )
+        prior = self.duration_priors_[task]
+        # geometric grid: the cell width is proportional to T
+        logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
+        logw -= logsumexp(logw)
+        if method == "bayes":
+            lp = ll_dur + logw
+            lp = lp - logsumexp(lp)
+            post = np.exp(lp)
+            j = int(np.argmax(lp))
+            t_map = float(grid[j])
+            t_mean = float(np.exp(post @ np.log(grid)))  # posterior mean of log T
+            if dur_dims == rec_dims:
+                evidence = float(logsumexp(ll_rec + logw))
+            else:
+                evidence = float(logsumexp(ll_rec + lp))
+            point = t_mean if self.point_estimate == "mean" else t_map
+            return DurationEstimate(method, t_map, point, on, grid, lp), evidence
+        if method == "mean":
+            dur = float(np.mean(self.promps_[task].durations_))
+            crit = -np.abs(np.log(grid) - np.log(dur))
+        elif method == "ml":
+            crit = np.where(allowed, ll_dur, -np.inf)
+            dur = float(grid[int(np.argmax(crit))])
+        elif method == "distance":
+            dims = obs_dims if dur_dims is None else list(dur_dims)
+            cols = [obs_dims.index(d) for d in dims]
+            pm = self.promps_[task]
+            wm = pm.weight_mean_.reshape(pm.n_dims_, -1)[dims]  # (d, M)
+            phi = pm.basis(z)  # (J, n, M)
+            err = ((phi @ wm.T - yy[None, :, cols]) ** 2).sum(axis=(1, 2))
+            crit = np.where(allowed, -err, -np.inf)
+            dur = float(grid[int(np.argmax(crit))])
+        else:  # model
+            ys, ts = self.train_[task]
+            od = self._onset_dims(self.n_dims_)
+            disp = [np.linalg.norm(y[min(n_observed, len(y)) - 1, od] - y[0, od]) for y in ys]
+            cols = [obs_dims.index(d) for d in od if d in obs_dims]
+            x = float(np.linalg.norm(yy[-1, cols] - yy[0, cols])) if cols else 0.0
+            pm = self.promps_[task]
+            a, b = fit_alpha_regression(disp, pm.durations_)
+            alpha = a + b * x
+            dur = 1.0 / alpha if alpha > 1.0 / grid[-1] else float(grid[-1])
+            dur = float(np.clip(dur, grid[0], grid[-1]))
+            crit = -np.abs(np.log(grid) - np.log(dur))
+        j = int(np.argmax(crit))
+        # likelihood at the chosen duration (nearest grid point)
+        evidence = float(ll_rec[j])
+        return DurationEstimate(method, dur, dur, on, grid, crit), evidence
+
+    # ------------------------------------------------------------------ public inference
+    def recognise(
+        self,
+        t: ArrayLike,
+        y: ArrayLike,
+        dims: Sequence[int] | None = None,
+        method: str | None = None,
+    ) -> Recognition:
+        """Posterior over tasks given the first samples of a movement.
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+            Time stamps (s); the first observed sample is the start of the movement.
+        y : array-like, shape (n, len(dims))
+            Observed samples.
+        dims : sequence of int, optional
+            Dimensions present in ``y`` (default all).
+        method : str, optional
+            Duration estimator (default ``duration_method``).
+
+        Returns
+        -------
+        recognition : Recognition
+        """
+        method = check_method(self.duration_method if method is None else method)
+        tt, yy, obs_dims, onset = self._prepare(t, y, dims)
+        stats = self._grid_stats(tt, yy, onset)
+        n_obs = np.asarray(t).size
+        durs, ev = {}, []
+        for task in self.tasks_:
+            est, e = self._estimate(task, method, tt, yy, obs_dims, onset, stats, n_obs)
+            durs[task] = est
+            ev.append(e)
+        ev = np.asarray(ev)
+        post = np.exp(ev - logsumexp(ev))
+        return Recognition(self.tasks_, post, ev, durs)
+
+    def _predict_task(
+        self,
+        task: str,
+        tt: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        obs_dims: list[int],
+        est: DurationEstimate,
+        n_points: int,
+    ) -> tuple[NDArray[np.float64], ...]:
+        pm = self.promps_[task]
+        dur = est.duration_mean
+        z_obs = phases_from_times(tt, dur, est.onset)
+        post = pm.condition(z_obs, yy, dims=obs_dims, noise=self._noise(task))
+        t_end = max(est.onset + dur, tt[-1])
+        times = np.linspace(tt[-1], t_end, n_points)
+        z = phases_from_times(times, dur, est.onset)
+        mean = post.mean_trajectory(z)
+        cov = post.cov_trajectory(z)
+        goal_m = post.mean_trajectory([1.0])[0]
+        goal_c = post.cov_trajectory([1.0])[0]
+        return times, mean, cov, t_end, goal_m, goal_c
+
+    def predict(
+        self,
+        t: ArrayLike,
+        y: ArrayLike,
+        dims: Sequence[int] | None = None,
+        method: str | None = None,
+        task: str | None = None,
+        n_points: int = 50,
+    ) -> Prediction:
+        """Recognise the task and predict the rest of the movement.
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+            Time stamps (s) of the observed samples.
+        y : array-like, shape (n, len(dims))
+            Observed samples.
+        dims : sequence of int, optional
+            Observed dimensions (default all); the others are predicted.
+        method : str, optional
+            Duration estimator (default ``duration_method``).
+        task : str, optional
+            Force the task instead of the MAP task.
+        n_points : int
+            Number of predicted time steps, from the last observed sample to the predicted end.
+
+        Returns
+        -------
+        prediction : Prediction
+        """
+        rec = self.recognise(t, y, dims, method)
+        task = rec.map_task if task is None else task
+        if task not in self.tasks_:
+            raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
+        tt, yy, obs_dims, _ = self._prepare(t, y, dims)
+        times, mean, cov, t_end, gm, gc = self._predict_task(
+            task, tt, yy, obs_dims, rec.durations[task], n_points
+        )
+        return Prediction(task, times, mean, cov, t_end, rec.durations[task].onset, gm, gc, rec)
+
+    def predict_mixture(
+        self,
+        t: ArrayLike,
+        y: ArrayLike,
+        dims: Sequence[int] | None = None,
+        method: str | None = None,
+        n_points: int = 50,
+    ) -> Prediction:
+        """Mixture of the task predictions weighted by the task posterior.
+
+        Each task's prediction is resampled on a common normalised time axis from the last
+        observed sample to its own predicted end; the mixture mean and covariance are the
+        moment-matched Gaussian of the mixture (law of total covariance).
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+            Time stamps (s).
+        y : array-like, shape (n, len(dims))
+            Observed samples.
+        dims : sequence of int, optional
+            Observed dimensions.
+        method : str, optional
+            Duration estimator.
+        n_points : int
+            Number of predicted time steps.
+
+        Returns
+        -------
+        prediction : Prediction
+            ``task == "mixture"``; ``times`` and ``end_time`` are posterior-weighted.
+        """
+        rec = self.recognise(t, y, dims, method)
+        tt, yy, obs_dims, _ = self._prepare(t, y, dims)
+        parts = [
+            self._predict_task(k, tt, yy, obs_dims, rec.durations[k], n_points) for k in self.tasks_
+        ]
+        w = rec.posterior
+        means = np.stack([p[1] for p in parts])
+        mean = np.einsum("k,ktd->td", w, means)
+        dev = means - mean
+        cov = np.einsum("k,ktij->tij", w, np.stack([p[2] for p in parts]))
+        cov = cov + np.einsum("k,kti,ktj->tij", w, dev, dev)
+        times = np.einsum("k,kt->t", w, np.stack([p[0] for p in parts]))
+        gms = np.stack([p[4] for p in parts])
+        gm = w @ gms
+        gdev = gms - gm
+        gc = np.einsum("k,kij->ij", w, np.stack([p[5] for p in parts]))
+        gc = gc + np.einsum("k,ki,kj->ij", w, gdev, gdev)
+        t_end = float(w @ np.array([p[3] for p in parts]))
+        onset = float(w @ np.array([rec.durations[k].onset for k in self.tasks_]))
+        return Prediction("mixture", times, mean, cov, t_end, onset, gm, gc, rec)

@@ -29,6 +29,7 @@ __all__ = [
     "DURATION_METHODS",
     "DurationEstimate",
     "LogNormalPrior",
+    "OnsetDurationPrior",
     "detect_onset",
     "duration_grid",
     "fit_alpha_regression",
@@ -115,6 +116,75 @@ class LogNormalPrior:
         t = np.asarray(t, dtype=float)
         z = (np.log(t) - self.mu) / self.sigma
         return -0.5 * z * z - np.log(t * self.sigma * np.sqrt(2 * np.pi))
+
+
+@dataclass(frozen=True)
+class OnsetDurationPrior:
+    """Joint log-normal prior over the onset (wait) and the movement duration.
+
+    ``(log t_onset, log T) ~ N(m, C)``. People who wait longer also tend to move slower
+    (correlation 0.65-0.74 on the heights demonstrations), so once the onset has been observed
+    the conditional prior ``p(T | t_onset)`` is much sharper than the marginal one.
+
+    Parameters
+    ----------
+    mean : tuple of float
+        Means of log onset and log T.
+    cov : tuple of tuple of float
+        2 x 2 covariance of (log onset, log T).
+    """
+
+    mean: tuple[float, float]
+    cov: tuple[tuple[float, float], tuple[float, float]]
+
+    @classmethod
+    def fit(
+        cls,
+        onsets: ArrayLike,
+        durations: ArrayLike,
+        min_sigma: float = 0.05,
+        min_onset: float = 0.01,
+    ) -> OnsetDurationPrior:
+        """Fit to training onsets and durations.
+
+        Parameters
+        ----------
+        onsets : array-like, shape (N,)
+            Onset times (s); values below ``min_onset`` are raised to it.
+        durations : array-like, shape (N,)
+            Movement durations after the onset (s).
+        min_sigma : float
+            Floor on both log standard deviations.
+        min_onset : float
+            Floor on the onsets (log of zero is undefined).
+
+        Returns
+        -------
+        prior : OnsetDurationPrior
+        """
+        on = np.maximum(np.asarray(onsets, dtype=float).ravel(), min_onset)
+        d = np.asarray(durations, dtype=float).ravel()
+        if d.size == 0 or on.shape != d.shape or np.any(d <= 0) or np.any(~np.isfinite(d)):
+            raise ValueError(
+                f"need matching positive onsets and durations, got shapes {on.shape}, {d.shape}"
+            )
+        x = np.stack([np.log(on), np.log(d)])
+        mean = x.mean(axis=1)
+        cov = np.cov(x) if d.size > 1 else np.zeros((2, 2))
+        sd = np.sqrt(np.maximum(np.diag(cov), min_sigma**2))
+        corr = cov[0, 1] / np.sqrt(max(cov[0, 0] * cov[1, 1], 1e-300)) if d.size > 2 else 0.0
+        corr = float(np.clip(corr, -0.95, 0.95))
+        c = ((sd[0] ** 2, corr * sd[0] * sd[1]), (corr * sd[0] * sd[1], sd[1] ** 2))
+        return cls((float(mean[0]), float(mean[1])), c)
+
+    def conditional(self, onset: float | None) -> LogNormalPrior:
+        """Log-normal prior of T given the onset (the marginal when ``onset`` is None)."""
+        (m0, m1), ((c00, c01), (_, c11)) = self.mean, self.cov
+        if onset is None:
+            return LogNormalPrior(m1, float(np.sqrt(c11)))
+        lo = np.log(max(onset, 1e-3))
+        mu = m1 + c01 / c00 * (lo - m0)
+        return LogNormalPrior(float(mu), float(np.sqrt(max(c11 - c01**2 / c00, 1e-6))))
 
 
 def duration_grid(durations: ArrayLike, n: int = 60, margin: float = 1.5) -> NDArray[np.float64]:

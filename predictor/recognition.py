@@ -24,6 +24,7 @@ from scipy.special import logsumexp
 from .duration import (
     DurationEstimate,
     LogNormalPrior,
+    OnsetDurationPrior,
     check_method,
     detect_onset,
     duration_grid,
@@ -230,12 +231,19 @@ class IntentionModel:
         Dimensions used for the duration posterior (default ``recognition_dims``).
     point_estimate : {"mean", "map"}
         Duration used for the prediction with ``bayes``: posterior mean or MAP.
+    onset_prior : bool
+        With an onset threshold, use the joint prior of (onset, duration) so that the
+        observed wait informs the duration (:class:`~predictor.duration.OnsetDurationPrior`).
+    relative_to_start : bool
+        Model the onset dimensions (positions) relative to the first sample of each
+        movement: the start point varies between sessions and people, and the displacement
+        is what carries the intention. Predictions are returned in absolute coordinates.
 
     Attributes
     ----------
     tasks_ : tuple of str
     promps_ : dict of str to ProMP
-    duration_priors_ : dict of str to LogNormalPrior
+    duration_priors_ : dict of str to LogNormalPrior or OnsetDurationPrior
     grid_ : ndarray, shape (n_durations,)
     n_dims_ : int
 
@@ -268,6 +276,8 @@ class IntentionModel:
         recognition_dims: Sequence[int] | None = None,
         duration_dims: Sequence[int] | None = None,
         point_estimate: str = "mean",
+        onset_prior: bool = True,
+        relative_to_start: bool = True,
     ) -> None:
         self.n_basis = n_basis
         self.width = width
@@ -283,6 +293,8 @@ class IntentionModel:
         self.recognition_dims = recognition_dims
         self.duration_dims = duration_dims
         self.point_estimate = point_estimate
+        self.onset_prior = onset_prior
+        self.relative_to_start = relative_to_start
 
     # ------------------------------------------------------------------ learning
     def _onset_dims(self, n_dims: int) -> list[int]:
@@ -335,6 +347,8 @@ class IntentionModel:
             n_dims = ys[0].shape[1]
             ts = [t - t[0] for t in ts]
             od = self._onset_dims(n_dims)
+            if self.relative_to_start:
+                ys = [self._shift(y, od, y[0, od]) for y in ys]
             onsets = np.zeros(len(ys))
             if self.onset_threshold is not None:
                 for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
@@ -352,13 +366,24 @@ class IntentionModel:
             except ValueError as exc:
                 raise ValueError(f"task {task!r}: {exc}") from exc
             self.promps_[task] = promp
-            self.duration_priors_[task] = LogNormalPrior.fit(promp.durations_)
+            if self.onset_threshold is not None and self.onset_prior:
+                self.duration_priors_[task] = OnsetDurationPrior.fit(
+                    promp.onsets_, promp.durations_
+                )
+            else:
+                self.duration_priors_[task] = LogNormalPrior.fit(promp.durations_)
             self.train_[task] = (ys, ts)
             all_durations.append(promp.durations_)
         self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
         return self
+
+    @staticmethod
+    def _shift(y: NDArray[np.float64], cols: list[int], origin: NDArray[np.float64]):
+        y = y.copy()
+        y[:, cols] -= origin
+        return y
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "promps_"):
@@ -416,6 +441,9 @@ class IntentionModel:
             if not od:
                 raise ValueError("onset detection needs the onset dims among the observed dims")
             onset = detect_onset(tt, yy[:, od], self.onset_threshold)
+        if self.relative_to_start:
+            cols = [obs_dims.index(d) for d in self._onset_dims(self.n_dims_) if d in obs_dims]
+            yy = self._shift(yy, cols, yy[0, cols])
         if onset is not None and self.max_dwell is not None:
             first = max(int(np.searchsorted(tt, onset)) - int(self.max_dwell), 0)
             tt, yy = tt[first:], yy[first:]
@@ -482,6 +510,8 @@ class IntentionModel:
             else self._task_loglik(task, gram, cross, yy, obs_dims, dur_dims)
         )
         prior = self.duration_priors_[task]
+        if isinstance(prior, OnsetDurationPrior):
+            prior = prior.conditional(on)
         # geometric grid: the cell width is proportional to T
         logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
         logw -= logsumexp(logw)
@@ -590,6 +620,19 @@ class IntentionModel:
         goal_c = post.cov_trajectory([1.0])[0]
         return times, mean, cov, t_end, goal_m, goal_c
 
+    def _unshift(self, mean, goal, y, obs_dims):
+        """Add the start point back to the relative dimensions of a prediction."""
+        if not self.relative_to_start:
+            return mean, goal
+        y0 = np.asarray(y, dtype=float)
+        y0 = (y0[:, None] if y0.ndim == 1 else y0)[0]
+        mean, goal = mean.copy(), goal.copy()
+        for d in self._onset_dims(self.n_dims_):
+            if d in obs_dims:
+                mean[:, d] += y0[obs_dims.index(d)]
+                goal[d] += y0[obs_dims.index(d)]
+        return mean, goal
+
     def predict(
         self,
         t: ArrayLike,
@@ -628,7 +671,12 @@ class IntentionModel:
         times, mean, cov, t_end, gm, gc = self._predict_task(
             task, tt, yy, obs_dims, rec.durations[task], n_points
         )
-        return Prediction(task, times, mean, cov, t_end, rec.durations[task].onset, gm, gc, rec)
+        t0 = float(np.asarray(t, dtype=float).ravel()[0])
+        times = times + t0
+        mean, gm = self._unshift(mean, gm, y, obs_dims)
+        return Prediction(
+            task, times, mean, cov, t_end + t0, rec.durations[task].onset + t0, gm, gc, rec
+        )
 
     def predict_mixture(
         self,
@@ -664,10 +712,13 @@ class IntentionModel:
         """
         rec = self.recognise(t, y, dims, method)
         tt, yy, obs_dims, _ = self._prepare(t, y, dims)
+        t0 = float(np.asarray(t, dtype=float).ravel()[0])
         parts = [
             self._predict_task(k, tt, yy, obs_dims, rec.durations[k], n_points) for k in self.tasks_
         ]
         w = rec.posterior
+        parts = [(p[0] + t0, *self._unshift(p[1], p[4], y, obs_dims), *p[2:4], p[5]) for p in parts]
+        parts = [(p[0], p[1], p[3], p[4], p[2], p[5]) for p in parts]
         means = np.stack([p[1] for p in parts])
         mean = np.einsum("k,ktd->td", w, means)
         dev = means - mean
@@ -679,6 +730,6 @@ class IntentionModel:
         gdev = gms - gm
         gc = np.einsum("k,kij->ij", w, np.stack([p[5] for p in parts]))
         gc = gc + np.einsum("k,ki,kj->ij", w, gdev, gdev)
-        t_end = float(w @ np.array([p[3] for p in parts]))
-        onset = float(w @ np.array([rec.durations[k].onset for k in self.tasks_]))
+        t_end = float(w @ np.array([p[3] for p in parts])) + t0
+        onset = float(w @ np.array([rec.durations[k].onset for k in self.tasks_])) + t0
         return Prediction("mixture", times, mean, cov, t_end, onset, gm, gc, rec)

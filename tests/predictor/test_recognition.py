@@ -1,0 +1,115 @@
+"""Duration estimators and K-task recognition on synthetic data (issue 4, items 5-7)."""
+
+import numpy as np
+import pytest
+
+from predictor.duration import DURATION_METHODS, LogNormalPrior, OnsetDurationPrior, detect_onset
+from predictor.recognition import IntentionModel
+
+
+def reach(goal, duration, onset=0.0, dt=0.01, rng=None):
+    """Minimum-jerk reach from the origin to ``goal`` after a wait of ``onset`` s."""
+    t = np.arange(0.0, onset + duration + 1e-9, dt)
+    s = np.clip((t - onset) / duration, 0, 1)
+    prof = 10 * s**3 - 15 * s**4 + 6 * s**5
+    y = prof[:, None] * np.asarray(goal)[None, :]
+    if rng is not None:
+        y = y + 2e-4 * rng.standard_normal(y.shape)
+    return t, y
+
+
+GOALS = {"a": [0.1, 0.0, 0.15], "b": [0.1, 0.1, 0.0], "c": [-0.05, 0.0, 0.2]}
+
+
+def dataset(rng, n=8, onset=0.2):
+    demos, times = {}, {}
+    for k, g in GOALS.items():
+        demos[k], times[k] = [], []
+        for _ in range(n):
+            dur = np.exp(rng.normal(np.log(0.8), 0.2))
+            goal = np.asarray(g) * (1 + 0.05 * rng.standard_normal(3))
+            t, y = reach(goal, dur, onset * (1 + 0.2 * rng.standard_normal()), rng=rng)
+            demos[k].append(y)
+            times[k].append(t)
+    return demos, times
+
+
+def test_unknown_method_lists_valid_ones():
+    with pytest.raises(ValueError, match="valid methods"):
+        IntentionModel(duration_method="magic").fit({"a": [np.zeros((3, 1))] * 2})
+
+
+def test_priors_and_onset():
+    p = LogNormalPrior.fit([1.0, 2.0, 4.0])
+    assert p.mu == pytest.approx(np.log(2.0))
+    j = OnsetDurationPrior.fit([0.1, 0.2, 0.4, 0.8], [0.5, 1.0, 2.0, 4.0])
+    # perfectly correlated in log: the conditional is centred on the matching duration
+    assert np.exp(j.conditional(0.4).mu) == pytest.approx(2.0, rel=0.05)
+    t, y = reach([0.1, 0, 0], 1.0, onset=0.3)
+    assert detect_onset(t, y, 0.005) == pytest.approx(0.3 + 0.19, abs=0.05)
+    assert detect_onset(t[:10], y[:10], 0.005) is None
+
+
+@pytest.mark.parametrize("method", DURATION_METHODS)
+def test_duration_recovered_on_time_scaled_data(method):
+    rng = np.random.default_rng(0)
+    demos, times = dataset(rng)
+    model = IntentionModel(n_basis=10, noise=1e-6, onset_threshold=0.005).fit(demos, times)
+    for true_dur in (0.6, 1.0):
+        t, y = reach(GOALS["a"], true_dur, onset=0.2, rng=rng)
+        n_obs = int(0.5 * len(t))
+        rec = model.recognise(t[:n_obs], y[:n_obs], method=method)
+        est = rec.durations["a"]
+        tol = 0.1 if method in ("bayes", "ml", "distance") else 0.35
+        if method == "mean":
+            assert est.duration_mean == pytest.approx(np.mean(model.promps_["a"].durations_))
+        else:
+            # the model's duration runs from the detected onset: compare the end times
+            assert abs(est.end_time - t[-1]) < tol * true_dur
+
+
+def test_recognition_and_prediction_on_synthetic_tasks():
+    rng = np.random.default_rng(1)
+    demos, times = dataset(rng)
+    model = IntentionModel(n_basis=10, noise=1e-6).fit(demos, times)
+    for k, g in GOALS.items():
+        t, y = reach(np.asarray(g) * 1.02, 0.9, onset=0.2, rng=rng)
+        n_obs = int(0.4 * len(t))
+        pred = model.predict(t[:n_obs], y[:n_obs])
+        assert pred.task == k
+        assert pred.recognition.confidence > 0.9
+        np.testing.assert_allclose(pred.goal_mean, y[-1], atol=0.01)
+        assert pred.end_time == pytest.approx(t[-1], rel=0.15)
+        assert pred.mean.shape == (50, 3) and pred.cov.shape == (50, 3, 3)
+        assert np.all(pred.std >= 0)
+        mix = model.predict_mixture(t[:n_obs], y[:n_obs])
+        np.testing.assert_allclose(mix.goal_mean, pred.goal_mean, atol=0.01)
+
+
+def test_recognise_from_some_dims_and_predict_the_others():
+    rng = np.random.default_rng(2)
+    demos, times = dataset(rng)
+    model = IntentionModel(n_basis=10, noise=1e-6, onset_dims=(0, 2)).fit(demos, times)
+    t, y = reach(GOALS["b"], 0.9, onset=0.2, rng=rng)
+    n_obs = int(0.5 * len(t))
+    # dims 0 and 2 cannot separate a and b early on their own scale; dim 1 is unobserved
+    pred = model.predict(t[:n_obs], y[:n_obs][:, [0, 1]], dims=[0, 1])
+    assert pred.task == "b"
+    assert abs(pred.goal_mean[2] - y[-1, 2]) < 0.02
+
+
+def test_bad_observations():
+    rng = np.random.default_rng(3)
+    demos, times = dataset(rng, n=3)
+    model = IntentionModel(n_basis=6, noise=1e-6).fit(demos, times)
+    t, y = reach(GOALS["a"], 0.8)
+    with pytest.raises(ValueError, match="finite"):
+        model.recognise(t[:10], np.full((10, 3), np.nan))
+    with pytest.raises(ValueError, match="3 dimensions"):
+        model.recognise(t[:10], y[:10, :2])
+    with pytest.raises(ValueError, match="longer than any training"):
+        model.recognise(np.arange(2000) * 0.01, np.zeros((2000, 3)))
+    with pytest.raises(ValueError, match="at least one sample"):
+        model.recognise(t[:0], y[:0])
+    with pytest.raises(ValueError, match="task 'a'"):
+        IntentionModel().fit({"a": [y], "b": [y, y * 2]})

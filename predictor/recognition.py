@@ -32,7 +32,7 @@ from .duration import (
 )
 from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories, phases_from_times
 
-__all__ = ["IntentionModel", "Prediction", "Recognition"]
+__all__ = ["BlockStats", "IntentionModel", "Prediction", "Recognition", "batched_log_marginal"]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -123,6 +123,50 @@ class Prediction:
     def std(self) -> NDArray[np.float64]:
         """Per-time standard deviation of each dimension, shape (n_points, D)."""
         return np.sqrt(np.maximum(np.diagonal(self.cov, axis1=1, axis2=2), 0.0))
+
+
+@dataclass
+class BlockStats:
+    """Sufficient statistics of an observed block over the candidate durations.
+
+    Attributes
+    ----------
+    t_last : float
+        Time of the last sample (s after the first one).
+    onset : float or None
+        Detected onset (s), None while the hand has not left its start.
+    gram : ndarray, shape (J, M, M)
+        ``sum_t phi_j(t) phi_j(t)^T`` for each candidate duration j.
+    cross : ndarray, shape (J, M, d)
+        ``sum_t phi_j(t) y_t^T``.
+    sumsq : ndarray, shape (d,)
+        ``sum_t y_t^2`` per observed dimension.
+    n : int
+        Number of samples in the statistics.
+    y_first, y_last : ndarray, shape (d,)
+        First and last samples (start-relative when the model is).
+    n_observed : int
+        Number of samples seen (including any dwell samples left out of the statistics).
+    """
+
+    t_last: float
+    onset: float | None
+    gram: NDArray[np.float64]
+    cross: NDArray[np.float64]
+    sumsq: NDArray[np.float64]
+    n: int
+    y_first: NDArray[np.float64]
+    y_last: NDArray[np.float64]
+    n_observed: int
+
+    def allowed(self, grid: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Candidate durations compatible with the block (the movement is not over yet)."""
+        if self.onset is None:
+            return np.ones(grid.size, bool)
+        ok = grid >= (self.t_last - self.onset)
+        if not ok.any():
+            ok[-1] = True
+        return ok
 
 
 def batched_log_marginal(
@@ -450,28 +494,28 @@ class IntentionModel:
         return tt, yy, obs_dims, onset
 
     def _grid_stats(
-        self, tt: NDArray[np.float64], yy: NDArray[np.float64], onset: float | None
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        self, tt: NDArray[np.float64], yy: NDArray[np.float64], onset: float | None, n_obs: int
+    ) -> BlockStats:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
         z = np.maximum(tt - on, 0.0)[None, :] / grid[:, None]  # (J, n)
         phi = self.promps_[self.tasks_[0]].basis(z)  # (J, n, M)
         gram = np.swapaxes(phi, 1, 2) @ phi
         cross = np.swapaxes(phi, 1, 2) @ yy
-        # the movement is not over before its last observed sample
-        allowed = grid >= (tt[-1] - on) if onset is not None else np.ones(grid.size, bool)
-        if not allowed.any():
-            allowed[-1] = True
-        return z, gram, cross, allowed
+        return BlockStats(
+            float(tt[-1]),
+            onset,
+            gram,
+            cross,
+            (yy**2).sum(axis=0),
+            yy.shape[0],
+            yy[0],
+            yy[-1],
+            n_obs,
+        )
 
     def _task_loglik(
-        self,
-        task: str,
-        gram: NDArray[np.float64],
-        cross: NDArray[np.float64],
-        yy: NDArray[np.float64],
-        obs_dims: list[int],
-        use_dims: Sequence[int] | None,
+        self, task: str, st: BlockStats, obs_dims: list[int], use_dims: Sequence[int] | None
     ) -> NDArray[np.float64]:
         dims = tuple(obs_dims) if use_dims is None else tuple(int(d) for d in use_dims)
         if not set(dims) <= set(obs_dims):
@@ -480,35 +524,24 @@ class IntentionModel:
         mu, chol = self._sub_prior(task, dims)
         noise = self._noise(task)[list(dims)]
         ll, _, _ = batched_log_marginal(
-            mu, chol, gram, cross[:, :, cols], (yy[:, cols] ** 2).sum(axis=0), noise, yy.shape[0]
+            mu, chol, st.gram, st.cross[:, :, cols], st.sumsq[cols], noise, st.n
         )
         return ll
 
     def _estimate(
-        self,
-        task: str,
-        method: str,
-        tt: NDArray[np.float64],
-        yy: NDArray[np.float64],
-        obs_dims: list[int],
-        onset: float | None,
-        stats: tuple,
-        n_observed: int,
+        self, task: str, method: str, obs_dims: list[int], st: BlockStats
     ) -> tuple[DurationEstimate, float]:
-        z, gram, cross, allowed = stats
         grid = self.grid_
-        on = float(tt[-1] if onset is None else onset)
+        onset = st.onset
+        allowed = st.allowed(grid)
+        on = float(st.t_last if onset is None else onset)
         if onset is None:
             # not moving yet: the onset lies in the future; use the typical training onset
             on = max(on, float(np.median(self.promps_[task].onsets_)))
         rec_dims = self.recognition_dims
         dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
-        ll_rec = self._task_loglik(task, gram, cross, yy, obs_dims, rec_dims)
-        ll_dur = (
-            ll_rec
-            if dur_dims == rec_dims
-            else self._task_loglik(task, gram, cross, yy, obs_dims, dur_dims)
-        )
+        ll_rec = self._task_loglik(task, st, obs_dims, rec_dims)
+        ll_dur = ll_rec if dur_dims == rec_dims else self._task_loglik(task, st, obs_dims, dur_dims)
         prior = self.duration_priors_[task]
         if isinstance(prior, OnsetDurationPrior):
             prior = prior.conditional(on)
@@ -535,20 +568,23 @@ class IntentionModel:
             crit = np.where(allowed, ll_dur, -np.inf)
             dur = float(grid[int(np.argmax(crit))])
         elif method == "distance":
+            # sum_t ||y_t - Phi_t mu||^2 from the sufficient statistics
             dims = obs_dims if dur_dims is None else list(dur_dims)
-            cols = [obs_dims.index(d) for d in dims]
             pm = self.promps_[task]
-            wm = pm.weight_mean_.reshape(pm.n_dims_, -1)[dims]  # (d, M)
-            phi = pm.basis(z)  # (J, n, M)
-            err = ((phi @ wm.T - yy[None, :, cols]) ** 2).sum(axis=(1, 2))
+            wm = pm.weight_mean_.reshape(pm.n_dims_, -1)
+            err = np.zeros(grid.size)
+            for d in dims:
+                c = obs_dims.index(d)
+                err += st.sumsq[c] - 2 * st.cross[:, :, c] @ wm[d] + (st.gram @ wm[d]) @ wm[d]
             crit = np.where(allowed, -err, -np.inf)
             dur = float(grid[int(np.argmax(crit))])
         else:  # model
-            ys, ts = self.train_[task]
+            ys, _ = self.train_[task]
             od = self._onset_dims(self.n_dims_)
-            disp = [np.linalg.norm(y[min(n_observed, len(y)) - 1, od] - y[0, od]) for y in ys]
+            n_o = st.n_observed
+            disp = [np.linalg.norm(y[min(n_o, len(y)) - 1, od] - y[0, od]) for y in ys]
             cols = [obs_dims.index(d) for d in od if d in obs_dims]
-            x = float(np.linalg.norm(yy[-1, cols] - yy[0, cols])) if cols else 0.0
+            x = float(np.linalg.norm(st.y_last[cols] - st.y_first[cols])) if cols else 0.0
             pm = self.promps_[task]
             a, b = fit_alpha_regression(disp, pm.durations_)
             alpha = a + b * x
@@ -559,6 +595,35 @@ class IntentionModel:
         # likelihood at the chosen duration (nearest grid point)
         evidence = float(ll_rec[j])
         return DurationEstimate(method, dur, dur, on, grid, crit), evidence
+
+    def recognise_from_stats(
+        self, st: BlockStats, obs_dims: Sequence[int] | None = None, method: str | None = None
+    ) -> Recognition:
+        """Task posterior from the sufficient statistics of an observed block.
+
+        Parameters
+        ----------
+        st : BlockStats
+            Statistics accumulated over the candidate durations (see ``block_stats``).
+        obs_dims : sequence of int, optional
+            Observed dimensions (default all).
+        method : str, optional
+            Duration estimator (default ``duration_method``).
+
+        Returns
+        -------
+        recognition : Recognition
+        """
+        method = check_method(self.duration_method if method is None else method)
+        obs_dims = list(range(self.n_dims_)) if obs_dims is None else [int(d) for d in obs_dims]
+        durs, ev = {}, []
+        for task in self.tasks_:
+            est, e = self._estimate(task, method, obs_dims, st)
+            durs[task] = est
+            ev.append(e)
+        ev = np.asarray(ev)
+        post = np.exp(ev - logsumexp(ev))
+        return Recognition(self.tasks_, post, ev, durs)
 
     # ------------------------------------------------------------------ public inference
     def recognise(
@@ -585,18 +650,9 @@ class IntentionModel:
         -------
         recognition : Recognition
         """
-        method = check_method(self.duration_method if method is None else method)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
-        stats = self._grid_stats(tt, yy, onset)
-        n_obs = np.asarray(t).size
-        durs, ev = {}, []
-        for task in self.tasks_:
-            est, e = self._estimate(task, method, tt, yy, obs_dims, onset, stats, n_obs)
-            durs[task] = est
-            ev.append(e)
-        ev = np.asarray(ev)
-        post = np.exp(ev - logsumexp(ev))
-        return Recognition(self.tasks_, post, ev, durs)
+        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
+        return self.recognise_from_stats(st, obs_dims, method)
 
     def _predict_task(
         self,

@@ -1,0 +1,564 @@
+"""Version 0 of the iCub collaborative reaching environment."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from icub_collab_env.human import STYLES, ScriptedHuman
+from icub_collab_env.model import ARM_JOINTS, BuildOptions, Marker, load_model
+from icub_collab_env.robot import (
+    FIXED_QUAT,
+    START_QPOS,
+    CartesianController,
+    CompliantFollower,
+    ICubArm,
+    quat_angle,
+    solve_ik,
+)
+from icub_collab_env.tasks import TASKS, TaskSpec
+
+#: Bounds of the observed quantities (honest: the values are clipped to them, and the physics
+#: keeps them well inside in practice).
+QVEL_MAX = 30.0  # rad/s
+PALM_LOW = np.array([-0.65, -0.75, -0.45])
+PALM_HIGH = np.array([0.25, 0.25, 0.65])
+PALM_VEL_MAX = 5.0  # m/s
+FORCE_MAX = 200.0  # N
+TORQUE_MAX = 20.0  # N m
+JOINT_SLACK = 0.1  # rad beyond the (soft) joint limits
+
+
+@functools.cache
+def _start_qpos(task: str) -> tuple[float, ...]:
+    """Joint angles that put the palm at the task's mean start point with the fixed orientation."""
+    spec = TASKS[task]
+    model = load_model(_build_options(spec))
+    arm = ICubArm(model, mujoco.MjData(model))
+    arm.set_joint_state(START_QPOS)
+    if np.linalg.norm(arm.palm_pos - np.array(spec.start_point)) < 1e-3:
+        return tuple(START_QPOS)
+    q, _, _ = solve_ik(arm, np.array(spec.start_point), FIXED_QUAT, orientation_weight=0.05)
+    return tuple(q)
+
+
+def _build_options(spec: TaskSpec) -> BuildOptions:
+    markers = [Marker("start_sphere", spec.start_sphere, (0.2, 0.4, 0.9, 0.45))]
+    for name, pos in zip(spec.target_names, spec.spheres, strict=True):
+        markers.append(Marker(f"target_{name}", pos, (0.9, 0.25, 0.2, 0.45)))
+    return BuildOptions(markers=tuple(markers))
+
+
+class ICubCollabEnv(gym.Env):
+    """
+    ## Description
+
+    A person takes the iCub's left hand and guides it physically toward one of several targets,
+    lets go mid-reach, and the robot must finish the movement to the intended target on its own
+    (Dermy et al., 2017). The arm is the official iCub model (`icub-models`, iCubErzelli02,
+    real masses and inertias), torso locked, seven left-arm joints, built at run time and
+    cached. Positions are in the iCub root frame (x backward, y to the robot's right, z up, m).
+
+    While the person holds the hand the robot is a compliant follower (gravity compensated,
+    low friction; the arm follows the person's force) and the agent's actions are ignored. After
+    the release a Cartesian controller moves the palm as the agent commands: differential
+    inverse kinematics, position first and the hand orientation as a secondary objective (the
+    2017 fixed orientation, or the commanded one in `sorting`), joint-limit avoidance, joint
+    velocity limits and motor torque limits. The agent never observes the intended target.
+
+    Tasks (`task` argument): `heights` (targets bottom, middle, top), `FLT` (front, left, top),
+    `sorting` (bins front and left, each with its own drop orientation).
+
+    ## Action Space
+
+    `Box(-1, 1, (3,), float32)`; `(6,)` for `sorting`. Ignored during the guided phase.
+
+    | Num | Action | Min | Max | Scaling | Unit |
+    |-----|--------|-----|-----|---------|------|
+    | 0-2 | palm reference velocity, x y z (root frame) | -1 | 1 | `max_hand_speed` | m/s |
+    | 3-5 | palm angular velocity (`sorting`) | -1 | 1 | `max_hand_rot_speed` | rad/s |
+
+    The palm reference integrates the command and stays within 5 cm (and 0.5 rad) of the
+    actual palm. Actions outside the box are clipped; NaN raises `ValueError`.
+
+    ## Observation Space
+
+    `Box(float64)`, 31 elements (35 for `sorting`):
+
+    | Num | Observation | Min | Max | Name (MJCF) | Unit |
+    |-----|-------------|-----|-----|-------------|------|
+    | 0-6 | joint angles | limit - 0.1 | limit + 0.1 | `l_shoulder_pitch` ... `l_wrist_yaw` | rad |
+    | 7-13 | joint velocities | -30 | 30 | same joints | rad/s |
+    | 14-16 | palm position | (-0.65, -0.75, -0.45) | (0.25, 0.25, 0.65) | `l_hand_dh_frame` | m |
+    | 17-19 | palm linear velocity | -5 | 5 | `l_hand_dh_frame` | m/s |
+    | 20-22 | wrist force | -200 | 200 | sensor `wrist_force` | N |
+    | 23-25 | wrist torque | -20 | 20 | sensor `wrist_torque` | N m |
+    | 26 | contact flag (skin contact of the person) | 0 | 1 | | |
+    | 27 | time since the start | 0 | inf | | s |
+    | 28-30 | palm position relative to the start sphere | -1 | 1 | site `start_sphere` | m |
+    | 31-34 | palm quaternion w x y z (`sorting` only) | -1 | 1 | `l_hand_dh_frame` | |
+
+    Excluded: the intended target, the person's plan and the release time (the agent must infer
+    the target from the guided part of the movement).
+
+    ## Human Force
+
+    A scripted person (`icub_collab_env.human.ScriptedHuman`, seeded from `np_random`) grasps
+    the hand at the start (contact flag 1) and pulls the palm with a spring-damper (400 N/m,
+    25 N s/m, saturated at 30 N) toward a desired point that waits for an initial dwell, then
+    follows a minimum-jerk profile on a curved path (a half-sine lateral bump of 3-20 % of the
+    distance) to a person-specific stopping point (the target's recorded mean end point plus
+    0.6 cm and 0.5 cm per-axis Gaussian person and episode offsets), with a 8-12 Hz tremor below
+    0.7 mm. It also turns the hand toward the goal orientation (1 N m/rad, saturated at 1 N m).
+    Person styles: `fast` 0.55 s, `steady` 1.0 s, `careful` 1.35 s, `slow` 2.2 s movements
+    (`heights`), `brisk` 0.65 s (`FLT`), times a log-normal factor (std 0.15). The person lets
+    go at a fraction of the movement drawn from `release_range` (default 20-60 %), or as given
+    in `reset(options=...)`; afterwards the force is zero and the contact flag drops.
+
+    ## Rewards
+
+    `reward = reward_distance + reward_orientation + reward_ctrl`, each term in `info`, all zero
+    while the person holds the hand (the agent's action has no effect then):
+
+    - `reward_distance = -distance_weight * goal_distance`, where `goal_distance` (m) is the
+      distance from the palm to the intended target's goal point (its nominal stopping point);
+    - `reward_orientation = -orientation_weight * orientation_error` (rad, `sorting` only);
+    - `reward_ctrl = -ctrl_cost_weight * |action|^2`.
+
+    `info["is_success"]` is true when `goal_distance <= success_radius` (and, for `sorting`,
+    the orientation error is below `success_angle_deg`). The default 3 cm radius is about twice
+    the recorded end-point scatter (1 cm per axis, 1.7 cm root-mean-square in 3D): 96 % of the
+    recorded end points lie within 3 cm of their class mean.
+
+    ## Starting State
+
+    The arm starts at the joint angles that put the palm at the task's mean recorded start point
+    with the 2017 orientation, plus uniform noise of `reset_noise_scale` rad per joint, at rest.
+    The target is drawn uniformly. `dt = 0.01` s (100 Hz control, `frame_skip` physics substeps
+    of 2 ms, implicit-fast integrator).
+
+    `reset(options=...)` accepts `target` (index or name), `release_fraction` (in [0, 1]),
+    `release_time` (s, >= 0), `full_demo` (bool: the person never lets go) and `style` (a
+    person style name).
+
+    ## Episode End
+
+    - Termination: never (reaching the goal is not a terminal state; the score is the goal error
+      at the end).
+    - Truncation: by the registered time limit, `max_episode_steps` (500 for `Heights-v0`, 300
+      for `FLT-v0`, 400 for `Sorting-v0`).
+
+    ## Arguments
+
+    | Parameter | Type | Default | Description |
+    |-----------|------|---------|-------------|
+    | `task` | str | `"heights"` | `"heights"`, `"FLT"` or `"sorting"` |
+    | `render_mode` | str or None | `None` | `"rgb_array"` or `"human"` |
+    | `frame_skip` | int | `5` | physics substeps per step |
+    | `max_hand_speed` | float | `0.5` | m/s at action 1 |
+    | `max_hand_rot_speed` | float | `2.0` | rad/s at action 1 (`sorting`) |
+    | `distance_weight` | float | `1.0` | weight of `reward_distance` |
+    | `orientation_weight` | float | `0.1` | weight of `reward_orientation` |
+    | `ctrl_cost_weight` | float | `0.0` | weight of `reward_ctrl` |
+    | `success_radius` | float | `0.03` | m |
+    | `success_angle_deg` | float | `20.0` | degrees (`sorting`) |
+    | `release_range` | tuple | `(0.2, 0.6)` | default release fractions |
+    | `reset_noise_scale` | float | `0.01` | rad |
+    | `human_kwargs` | dict or None | `None` | passed to `ScriptedHuman` |
+    | `width` | int | `640` | render width |
+    | `height` | int | `480` | render height |
+    | `camera_name` | str | `"side"` | render camera |
+
+    ```python
+    import gymnasium as gym
+    import icub_collab_env  # registers the ids
+
+    env = gym.make("icub_collab_env/Heights-v0", render_mode="rgb_array")
+    obs, info = env.reset(seed=0, options={"target": "top", "release_fraction": 0.4})
+    ```
+
+    ## Version History
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+
+    def __init__(
+        self,
+        task: str = "heights",
+        render_mode: str | None = None,
+        frame_skip: int = 5,
+        max_hand_speed: float = 0.5,
+        max_hand_rot_speed: float = 2.0,
+        distance_weight: float = 1.0,
+        orientation_weight: float = 0.1,
+        ctrl_cost_weight: float = 0.0,
+        success_radius: float = 0.03,
+        success_angle_deg: float = 20.0,
+        release_range: tuple[float, float] = (0.2, 0.6),
+        reset_noise_scale: float = 0.01,
+        human_kwargs: dict[str, Any] | None = None,
+        width: int = 640,
+        height: int = 480,
+        camera_name: str = "side",
+    ):
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}; expected one of {tuple(TASKS)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"unknown render_mode {render_mode!r}; expected None or one of "
+                f"{self.metadata['render_modes']}"
+            )
+        if int(frame_skip) < 1:
+            raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
+        lo, hi = (float(v) for v in release_range)
+        if not 0.0 <= lo <= hi <= 1.0:
+            raise ValueError(
+                f"release_range must satisfy 0 <= low <= high <= 1, got {release_range}"
+            )
+        self.task = task
+        self.spec_task = TASKS[task]
+        self.render_mode = render_mode
+        self.frame_skip = int(frame_skip)
+        self.max_hand_speed = float(max_hand_speed)
+        self.max_hand_rot_speed = float(max_hand_rot_speed)
+        self.distance_weight = float(distance_weight)
+        self.orientation_weight = float(orientation_weight)
+        self.ctrl_cost_weight = float(ctrl_cost_weight)
+        self.success_radius = float(success_radius)
+        self.success_angle_deg = float(success_angle_deg)
+        self.release_range = (lo, hi)
+        self.reset_noise_scale = float(reset_noise_scale)
+        self.human_kwargs = dict(human_kwargs or {})
+        self.width, self.height, self.camera_name = int(width), int(height), camera_name
+
+        self.model = load_model(_build_options(self.spec_task))
+        self.model.opt.timestep = 0.01 / self.frame_skip
+        self.data = mujoco.MjData(self.model)
+        self.arm = ICubArm(self.model, self.data)
+        self.dt = self.model.opt.timestep * self.frame_skip
+        self.controller = CartesianController(self.arm, dt=self.dt)
+        self.start_qpos = np.array(_start_qpos(task))
+        self.follower = CompliantFollower(self.arm, posture=self.start_qpos)
+        self.human = ScriptedHuman(**self.human_kwargs)
+        self._start_sphere = np.array(self.spec_task.start_sphere)
+        self._use_ori = self.spec_task.use_orientation
+
+        n_act = 6 if self._use_ori else 3
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
+        low = np.concatenate(
+            [
+                self.arm.lower - JOINT_SLACK,
+                -QVEL_MAX * np.ones(7),
+                PALM_LOW,
+                -PALM_VEL_MAX * np.ones(3),
+                -FORCE_MAX * np.ones(3),
+                -TORQUE_MAX * np.ones(3),
+                [0.0, 0.0],
+                -np.ones(3),
+            ]
+        )
+        high = np.concatenate(
+            [
+                self.arm.upper + JOINT_SLACK,
+                QVEL_MAX * np.ones(7),
+                PALM_HIGH,
+                PALM_VEL_MAX * np.ones(3),
+                FORCE_MAX * np.ones(3),
+                TORQUE_MAX * np.ones(3),
+                [1.0, np.inf],
+                np.ones(3),
+            ]
+        )
+        if self._use_ori:
+            low = np.concatenate([low, -np.ones(4)])
+            high = np.concatenate([high, np.ones(4)])
+        self.observation_space = spaces.Box(low, high, dtype=np.float64)
+        self._obs_low, self._obs_high = low, high
+
+        self._renderer = None
+        self._viewer = None
+        self._target = 0
+        self._released_at: float | None = None
+        self._pos_ref = np.zeros(3)
+        self._quat_ref = FIXED_QUAT.copy()
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the observed joints, in observation order."""
+        return ARM_JOINTS
+
+    def _parse_options(self, options: dict[str, Any] | None) -> dict[str, Any]:
+        allowed = {"target", "release_fraction", "release_time", "full_demo", "style"}
+        options = dict(options or {})
+        unknown = set(options) - allowed
+        if unknown:
+            raise ValueError(
+                f"unknown reset option(s) {sorted(unknown)}; expected {sorted(allowed)}"
+            )
+        out: dict[str, Any] = {}
+        if options.get("target") is not None:
+            out["target"] = self.spec_task.target_index(options["target"])
+        frac = options.get("release_fraction")
+        if frac is not None:
+            frac = float(frac)
+            if not 0.0 <= frac <= 1.0 or np.isnan(frac):
+                raise ValueError(f"release_fraction must be in [0, 1], got {frac}")
+            out["release_fraction"] = frac
+        rt = options.get("release_time")
+        if rt is not None:
+            rt = float(rt)
+            if not rt >= 0.0:
+                raise ValueError(f"release_time must be a time >= 0 s, got {rt}")
+            out["release_time"] = rt
+        if frac is not None and rt is not None:
+            raise ValueError("give at most one of release_fraction and release_time")
+        out["full_demo"] = bool(options.get("full_demo", False))
+        style = options.get("style")
+        if style is not None and style not in STYLES:
+            raise ValueError(f"unknown style {style!r}; expected one of {tuple(STYLES)}")
+        out["style"] = style
+        return out
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float64], dict[str, Any]]:
+        """Start an episode: the person grasps the hand at the start point.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seed of ``np_random``.
+        options : dict, optional
+            ``target``, ``release_fraction``, ``release_time``, ``full_demo``, ``style``.
+
+        Returns
+        -------
+        observation : numpy.ndarray
+        info : dict
+        """
+        super().reset(seed=seed)
+        opts = self._parse_options(options)
+        rng = self.np_random
+        spec = self.spec_task
+        n = len(spec.target_names)
+        self._target = opts["target"] if "target" in opts else int(rng.integers(n))
+        mujoco.mj_resetData(self.model, self.data)
+        noise = rng.uniform(-self.reset_noise_scale, self.reset_noise_scale, 7)
+        q0 = np.clip(self.start_qpos + noise, self.arm.lower, self.arm.upper)
+        self.arm.set_joint_state(q0)
+        self._goal = np.array(spec.goals[self._target])
+        self._goal_quat = np.array(spec.goal_quats[self._target])
+        styles = (opts["style"],) if opts["style"] else spec.styles
+        self.human.plan(
+            rng,
+            start=self.arm.palm_pos,
+            nominal_stop=self._goal,
+            quat_start=self.arm.palm_quat,
+            quat_goal=self._goal_quat,
+            styles=styles,
+            release_fraction=opts.get("release_fraction"),
+            release_time=opts.get("release_time"),
+            full_demo=opts["full_demo"],
+            release_range=self.release_range,
+        )
+        self._released_at = None
+        self._pos_ref = self.arm.palm_pos
+        self._quat_ref = self.arm.palm_quat
+        self._last_action_ignored = True
+        info = self._get_info(self._zero_terms(), action_ignored=True)
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), info
+
+    def _zero_terms(self) -> dict[str, float]:
+        return {"reward_distance": 0.0, "reward_orientation": 0.0, "reward_ctrl": 0.0}
+
+    def step(
+        self, action: NDArray[np.float32]
+    ) -> tuple[NDArray[np.float64], float, bool, bool, dict[str, Any]]:
+        """Advance 10 ms: the person guides the hand, or the controller follows the action.
+
+        Parameters
+        ----------
+        action : array-like, shape (3,) or (6,)
+            Palm velocity command in [-1, 1] (clipped).
+
+        Returns
+        -------
+        observation, reward, terminated, truncated, info
+            Gymnasium step tuple; ``terminated`` and ``truncated`` are always False (the time
+            limit comes from registration).
+
+        Raises
+        ------
+        ValueError
+            If the action has the wrong shape or contains NaN or inf.
+        """
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"expected an action of shape {self.action_space.shape}, got {a.shape}"
+            )
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (no NaN or inf), got {a}")
+        a = np.clip(a, -1.0, 1.0)
+        arm, data = self.arm, self.data
+        t = float(data.time)
+        ignored = self.human.holding(t)
+        if ignored:
+            lin, ang = arm.palm_velocity()
+            force, torque = self.human.wrench(t, arm.palm_pos, lin, arm.palm_quat, ang)
+            arm.apply_palm_wrench(force, torque)
+            self.follower.step()
+        else:
+            if self._released_at is None:
+                self._released_at = t
+                arm.clear_palm_wrench()
+                self._pos_ref = arm.palm_pos
+                self._quat_ref = self._goal_quat.copy() if not self._use_ori else arm.palm_quat
+            palm = arm.palm_pos
+            ref = self._pos_ref + a[:3] * self.max_hand_speed * self.dt
+            lead = ref - palm
+            ln = float(np.linalg.norm(lead))
+            if ln > 0.05:
+                ref = palm + lead * (0.05 / ln)
+            self._pos_ref = ref
+            if self._use_ori:
+                self._quat_ref = self._integrate_world(self._quat_ref, a[3:6])
+            self.controller.step(self._pos_ref, self._quat_ref)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        mujoco.mj_forward(self.model, self.data)
+        if ignored:
+            terms = self._zero_terms()
+        else:
+            terms = self._get_rew(a)
+        reward = float(sum(terms.values()))
+        info = self._get_info(terms, action_ignored=ignored)
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), reward, False, False, info
+
+    def _integrate_world(self, quat: NDArray[np.float64], a: NDArray[np.float64]):
+        omega = a * self.max_hand_rot_speed * self.dt
+        rot = np.empty(4)
+        angle = float(np.linalg.norm(omega))
+        if angle < 1e-12:
+            return quat
+        mujoco.mju_axisAngle2Quat(rot, omega / angle, angle)
+        out = np.empty(4)
+        mujoco.mju_mulQuat(out, rot, quat)
+        palm = self.arm.palm_quat
+        # Keep the reference within 0.5 rad of the actual palm orientation.
+        if quat_angle(out, palm) > 0.5:
+            return quat
+        return out / np.linalg.norm(out)
+
+    def _get_rew(self, action: NDArray[np.float64]) -> dict[str, float]:
+        """Reward terms of a step in the autonomous phase (their sum is the reward)."""
+        dist = float(np.linalg.norm(self.arm.palm_pos - self._goal))
+        terms = {
+            "reward_distance": -self.distance_weight * dist,
+            "reward_orientation": 0.0,
+            "reward_ctrl": -self.ctrl_cost_weight * float(action @ action),
+        }
+        if self._use_ori:
+            terms["reward_orientation"] = -self.orientation_weight * quat_angle(
+                self.arm.palm_quat, self._goal_quat
+            )
+        return terms
+
+    def _get_obs(self) -> NDArray[np.float64]:
+        arm = self.arm
+        lin, _ = arm.palm_velocity()
+        t = float(self.data.time)
+        parts = [
+            arm.qpos,
+            arm.qvel,
+            arm.palm_pos,
+            lin,
+            arm.wrench(),
+            [1.0 if self.human.holding(t) else 0.0, t],
+            arm.palm_pos - self._start_sphere,
+        ]
+        if self._use_ori:
+            parts.append(arm.palm_quat)
+        obs = np.concatenate(parts)
+        return np.clip(obs, self._obs_low, self._obs_high)
+
+    def _get_info(self, terms: dict[str, float], action_ignored: bool) -> dict[str, Any]:
+        arm = self.arm
+        plan = self.human.plan_
+        t = float(self.data.time)
+        holding = self.human.holding(t)
+        dist = float(np.linalg.norm(arm.palm_pos - self._goal))
+        ori = quat_angle(arm.palm_quat, self._goal_quat)
+        success = dist <= self.success_radius
+        if self._use_ori:
+            success = success and ori <= np.deg2rad(self.success_angle_deg)
+        spec = self.spec_task
+        return {
+            "target_index": self._target,
+            "target_name": spec.target_names[self._target],
+            "target_position": self._goal.copy(),
+            "target_sphere": np.array(spec.spheres[self._target]),
+            "target_quat": self._goal_quat.copy(),
+            "stop_point": plan.stop.copy(),
+            "release_time": plan.release_time,
+            "release_fraction": plan.release_fraction,
+            "movement_end_time": plan.end_time,
+            "style": plan.style,
+            "phase": "guided" if holding else "autonomous",
+            "contact": holding,
+            "action_ignored": action_ignored,
+            "goal_distance": dist,
+            "orientation_error": ori,
+            "is_success": bool(success),
+            "time": t,
+            **terms,
+        }
+
+    # ------------------------------------------------------------------------------------------
+    def render(self) -> NDArray[np.uint8] | None:
+        """Render the scene from ``camera_name``.
+
+        Returns
+        -------
+        numpy.ndarray of uint8, shape (height, width, 3), or None
+            The image for ``render_mode="rgb_array"``; ``None`` otherwise.
+        """
+        if self.render_mode == "rgb_array":
+            if self._renderer is None:
+                self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            self._renderer.update_scene(self.data, camera=self.camera_name)
+            return self._renderer.render()
+        if self.render_mode == "human":
+            if self._viewer is None:
+                from mujoco import viewer as mj_viewer
+
+                self._viewer = mj_viewer.launch_passive(self.model, self.data)
+            self._viewer.sync()
+        return None
+
+    def close(self) -> None:
+        """Release the renderer and the viewer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        state["_viewer"] = None
+        return state

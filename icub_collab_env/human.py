@@ -1,0 +1,349 @@
+"""The scripted human partner: grasps the hand, guides it toward a target and lets go.
+
+The person pulls the palm with a saturated spring-damper toward a desired point that moves along
+a minimum-jerk profile on a curved path (a lateral bump), after an initial dwell, and turns the
+hand toward a goal orientation the same way. Person styles differ in speed (up to about 4x),
+each episode draws a person-specific stopping point near the target, end-point scatter and a
+small tremor. All randomness comes from the generator passed to :meth:`ScriptedHuman.plan`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from icub_collab_env.robot import quat_error
+
+
+@dataclass(frozen=True)
+class PersonStyle:
+    """Timing of one kind of person, calibrated on the recorded demonstrations.
+
+    Parameters
+    ----------
+    name : str
+        Style name.
+    movement_s : float
+        Median duration (s) of the movement itself (after the dwell).
+    dwell_s : tuple of float
+        Range (s) of the initial dwell, drawn uniformly.
+    """
+
+    name: str
+    movement_s: float
+    dwell_s: tuple[float, float]
+
+
+#: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
+#: 1.3-1.9, 1.3-1.7 and 2.4-2.8 s, dwell medians 0.17-0.46 s) and the FLT session (0.56-1.15 s).
+STYLES: dict[str, PersonStyle] = {
+    "fast": PersonStyle("fast", 0.55, (0.12, 0.24)),
+    "steady": PersonStyle("steady", 1.0, (0.18, 0.36)),
+    "careful": PersonStyle("careful", 1.35, (0.15, 0.35)),
+    "slow": PersonStyle("slow", 2.2, (0.25, 0.5)),
+    "brisk": PersonStyle("brisk", 0.65, (0.08, 0.25)),
+}
+
+
+def min_jerk(tau: float) -> tuple[float, float]:
+    """Minimum-jerk phase and its derivative.
+
+    Parameters
+    ----------
+    tau : float
+        Normalised time in [0, 1] (clipped).
+
+    Returns
+    -------
+    s : float
+        ``10 tau^3 - 15 tau^4 + 6 tau^5``.
+    ds : float
+        ``ds/dtau``.
+    """
+    tau = min(max(tau, 0.0), 1.0)
+    s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+    ds = 30.0 * tau**2 * (1.0 - tau) ** 2
+    return s, ds
+
+
+@dataclass
+class HumanPlan:
+    """One episode's plan of the person (all quantities in the root frame, SI units).
+
+    Parameters
+    ----------
+    style : str
+        Person style name.
+    start : numpy.ndarray, shape (3,)
+        Hand position at the grasp.
+    stop : numpy.ndarray, shape (3,)
+        The person's intended stopping point.
+    quat_start, quat_goal : numpy.ndarray, shape (4,)
+        Hand orientation at the start and the one the person turns it to.
+    dwell : float
+        Initial dwell (s).
+    duration : float
+        Movement duration after the dwell (s).
+    bump : numpy.ndarray, shape (3,)
+        Peak lateral deviation of the path from the straight line (m).
+    release_time : float
+        Time (s) at which the person lets go (``inf`` for full demonstrations).
+    tremor_amp, tremor_freq, tremor_phase : numpy.ndarray, shape (3,)
+        Per-axis tremor amplitude (m), frequency (Hz) and phase (rad).
+    """
+
+    style: str
+    start: NDArray[np.float64]
+    stop: NDArray[np.float64]
+    quat_start: NDArray[np.float64]
+    quat_goal: NDArray[np.float64]
+    dwell: float
+    duration: float
+    bump: NDArray[np.float64]
+    release_time: float
+    tremor_amp: NDArray[np.float64]
+    tremor_freq: NDArray[np.float64]
+    tremor_phase: NDArray[np.float64]
+
+    @property
+    def end_time(self) -> float:
+        """Time (s) at which the planned movement ends."""
+        return self.dwell + self.duration
+
+    @property
+    def release_fraction(self) -> float:
+        """Fraction of the movement completed at the release (may exceed 1)."""
+        return (self.release_time - self.dwell) / self.duration
+
+
+class ScriptedHuman:
+    """A person who guides the iCub's hand with a saturated spring-damper.
+
+    Parameters
+    ----------
+    stiffness : float
+        Translational stiffness of the grasp (N/m).
+    damping : float
+        Translational damping (N s/m).
+    max_force : float
+        Saturation of the force norm (N).
+    rot_stiffness : float
+        Rotational stiffness (N m/rad).
+    rot_damping : float
+        Rotational damping (N m s/rad).
+    max_torque : float
+        Saturation of the torque norm (N m).
+    stop_offset_std : float
+        Per-axis std (m) of the person-specific stopping point around the nominal one.
+    scatter_std : float
+        Per-axis std (m) of the episode's end-point scatter around the person's point.
+    duration_log_std : float
+        Std of the log movement duration around the style median.
+    bump_fraction : tuple of float
+        Range of the path bump, as a fraction of the start-stop distance.
+    tremor_amplitude : float
+        Upper bound of the per-axis tremor amplitude (m), 8-12 Hz.
+    """
+
+    def __init__(
+        self,
+        stiffness: float = 400.0,
+        damping: float = 25.0,
+        max_force: float = 30.0,
+        rot_stiffness: float = 1.0,
+        rot_damping: float = 0.02,
+        max_torque: float = 1.0,
+        stop_offset_std: float = 0.006,
+        scatter_std: float = 0.005,
+        duration_log_std: float = 0.15,
+        bump_fraction: tuple[float, float] = (0.03, 0.2),
+        tremor_amplitude: float = 0.0007,
+    ):
+        self.stiffness = stiffness
+        self.damping = damping
+        self.max_force = max_force
+        self.rot_stiffness = rot_stiffness
+        self.rot_damping = rot_damping
+        self.max_torque = max_torque
+        self.stop_offset_std = stop_offset_std
+        self.scatter_std = scatter_std
+        self.duration_log_std = duration_log_std
+        self.bump_fraction = bump_fraction
+        self.tremor_amplitude = tremor_amplitude
+        self.plan_: HumanPlan | None = None
+
+    def plan(
+        self,
+        rng: np.random.Generator,
+        start: NDArray[np.float64],
+        nominal_stop: NDArray[np.float64],
+        quat_start: NDArray[np.float64],
+        quat_goal: NDArray[np.float64],
+        styles: tuple[str, ...],
+        release_fraction: float | None = None,
+        release_time: float | None = None,
+        full_demo: bool = False,
+        release_range: tuple[float, float] = (0.2, 0.6),
+    ) -> HumanPlan:
+        """Draw the person and the episode's movement.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The env's generator.
+        start : numpy.ndarray, shape (3,)
+            Hand position at the grasp (m).
+        nominal_stop : numpy.ndarray, shape (3,)
+            Nominal stopping point of the target (mean recorded end point, m).
+        quat_start, quat_goal : numpy.ndarray, shape (4,)
+            Start and goal hand orientations (w, x, y, z).
+        styles : tuple of str
+            Styles to draw from (keys of :data:`STYLES`).
+        release_fraction : float, optional
+            Release after this fraction of the movement, in [0, 1].
+        release_time : float, optional
+            Release at this time (s) since the start.
+        full_demo : bool
+            Never let go.
+        release_range : tuple of float
+            Range of the default release fraction, drawn uniformly.
+
+        Returns
+        -------
+        HumanPlan
+            The plan, also kept in ``plan_``.
+        """
+        style = STYLES[styles[int(rng.integers(len(styles)))]]
+        dwell = float(rng.uniform(*style.dwell_s))
+        duration = float(
+            np.clip(style.movement_s * np.exp(rng.normal(0.0, self.duration_log_std)), 0.35, 3.6)
+        )
+        stop = (
+            np.asarray(nominal_stop, dtype=float)
+            + rng.normal(0.0, self.stop_offset_std, 3)
+            + rng.normal(0.0, self.scatter_std, 3)
+        )
+        start = np.asarray(start, dtype=float).copy()
+        chord = stop - start
+        length = float(np.linalg.norm(chord))
+        axis = chord / max(length, 1e-9)
+        side = rng.normal(size=3)
+        side -= axis * float(side @ axis)
+        side /= max(float(np.linalg.norm(side)), 1e-9)
+        bump = side * length * float(rng.uniform(*self.bump_fraction))
+        if full_demo:
+            t_rel = float("inf")
+        elif release_time is not None:
+            t_rel = float(release_time)
+        else:
+            frac = (
+                float(rng.uniform(*release_range)) if release_fraction is None else release_fraction
+            )
+            t_rel = dwell + float(frac) * duration
+        self.plan_ = HumanPlan(
+            style=style.name,
+            start=start,
+            stop=stop,
+            quat_start=np.asarray(quat_start, dtype=float).copy(),
+            quat_goal=np.asarray(quat_goal, dtype=float).copy(),
+            dwell=dwell,
+            duration=duration,
+            bump=bump,
+            release_time=t_rel,
+            tremor_amp=rng.uniform(0.0, self.tremor_amplitude, 3),
+            tremor_freq=rng.uniform(8.0, 12.0, 3),
+            tremor_phase=rng.uniform(0.0, 2 * np.pi, 3),
+        )
+        return self.plan_
+
+    def holding(self, t: float) -> bool:
+        """Whether the person holds the hand at time ``t`` (s).
+
+        Parameters
+        ----------
+        t : float
+            Time since the start (s).
+
+        Returns
+        -------
+        bool
+        """
+        return self.plan_ is not None and t < self.plan_.release_time
+
+    def desired(
+        self, t: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Return the person's desired hand position, velocity and orientation at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time since the start (s).
+
+        Returns
+        -------
+        pos : numpy.ndarray, shape (3,)
+        vel : numpy.ndarray, shape (3,)
+        quat : numpy.ndarray, shape (4,)
+        """
+        p = self.plan_
+        tau = (t - p.dwell) / p.duration
+        s, ds = min_jerk(tau)
+        ds = ds / p.duration if 0.0 < tau < 1.0 else 0.0
+        # Curved path: straight line plus a half-sine bump along the phase.
+        pos = p.start + s * (p.stop - p.start) + np.sin(np.pi * s) * p.bump
+        vel = ds * ((p.stop - p.start) + np.pi * np.cos(np.pi * s) * p.bump)
+        w = 2 * np.pi * p.tremor_freq
+        pos = pos + p.tremor_amp * np.sin(w * t + p.tremor_phase)
+        vel = vel + p.tremor_amp * w * np.cos(w * t + p.tremor_phase)
+        quat = np.empty(4)
+        # Spherical interpolation along the same phase.
+        rel = np.empty(3)
+        mujoco.mju_subQuat(rel, p.quat_goal, p.quat_start)
+        mujoco.mju_copy(quat, p.quat_start)
+        mujoco.mju_quatIntegrate(quat, rel, s)
+        return pos, vel, quat
+
+    def wrench(
+        self,
+        t: float,
+        palm_pos: NDArray[np.float64],
+        palm_vel: NDArray[np.float64],
+        palm_quat: NDArray[np.float64],
+        palm_angvel: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Force and torque the person applies at the palm (zero once released).
+
+        Parameters
+        ----------
+        t : float
+            Time since the start (s).
+        palm_pos, palm_vel : numpy.ndarray, shape (3,)
+            Palm position (m) and linear velocity (m/s).
+        palm_quat : numpy.ndarray, shape (4,)
+            Palm orientation (w, x, y, z).
+        palm_angvel : numpy.ndarray, shape (3,)
+            Palm angular velocity (rad/s, world frame).
+
+        Returns
+        -------
+        force : numpy.ndarray, shape (3,)
+            Force (N), norm at most ``max_force``.
+        torque : numpy.ndarray, shape (3,)
+            Torque (N m), norm at most ``max_torque``.
+        """
+        if not self.holding(t):
+            return np.zeros(3), np.zeros(3)
+        pos, vel, quat = self.desired(t)
+        force = self.stiffness * (pos - palm_pos) + self.damping * (vel - palm_vel)
+        fn = float(np.linalg.norm(force))
+        if fn > self.max_force:
+            force *= self.max_force / fn
+        torque = self.rot_stiffness * quat_error(quat, palm_quat) - self.rot_damping * palm_angvel
+        tn = float(np.linalg.norm(torque))
+        if tn > self.max_torque:
+            torque *= self.max_torque / tn
+        return force, torque

@@ -1,0 +1,138 @@
+"""Task layer: targets, start points, stopping points and goal orientations of each task.
+
+Positions are in the iCub root frame (m) and come from the 2017 recording worlds and recorded
+mean points (seed-data README). A target's *goal* is its nominal stopping point, the recorded
+mean end point of its class (3-6 cm in front of and above the sphere centre), since that is where
+people put the hand when they meant that target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from icub_collab_env.robot import FIXED_QUAT
+
+
+def _rotated(quat: NDArray[np.float64], axis: tuple[float, float, float], deg: float):
+    """``quat`` turned by ``deg`` degrees about a palm-frame (local) axis."""
+    rot = np.empty(4)
+    mujoco.mju_axisAngle2Quat(rot, np.asarray(axis, dtype=float), np.deg2rad(deg))
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, quat, rot)
+    return out if out[0] >= 0 else -out
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """Geometry and people of one task.
+
+    Parameters
+    ----------
+    name : str
+        Task name.
+    target_names : tuple of str
+        Names of the targets, in index order.
+    spheres : tuple of tuple of float
+        Target sphere centres (m).
+    goals : tuple of tuple of float
+        Nominal stopping points (recorded mean end points, m).
+    start_sphere : tuple of float
+        Start sphere centre (m).
+    start_point : tuple of float
+        Mean recorded start point of the hand (m).
+    goal_quats : tuple of tuple of float
+        Goal hand orientation (w, x, y, z) per target.
+    styles : tuple of str
+        Person styles drawn by the human.
+    use_orientation : bool
+        Whether orientation is observed, commanded and needed for success.
+    """
+
+    name: str
+    target_names: tuple[str, ...]
+    spheres: tuple[tuple[float, float, float], ...]
+    goals: tuple[tuple[float, float, float], ...]
+    start_sphere: tuple[float, float, float]
+    start_point: tuple[float, float, float]
+    goal_quats: tuple[tuple[float, ...], ...]
+    styles: tuple[str, ...]
+    use_orientation: bool = False
+
+    def target_index(self, target: int | str) -> int:
+        """Index of a target given by index or name.
+
+        Parameters
+        ----------
+        target : int or str
+            Index in ``range(len(target_names))`` or one of ``target_names``.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            If the target is unknown.
+        """
+        if isinstance(target, str):
+            if target not in self.target_names:
+                raise ValueError(
+                    f"unknown target {target!r} for task {self.name!r}; "
+                    f"expected one of {self.target_names}"
+                )
+            return self.target_names.index(target)
+        if isinstance(target, (int, np.integer)) and not isinstance(target, bool):
+            if 0 <= int(target) < len(self.target_names):
+                return int(target)
+        raise ValueError(
+            f"unknown target {target!r} for task {self.name!r}; expected a name in "
+            f"{self.target_names} or an index in [0, {len(self.target_names) - 1}]"
+        )
+
+
+_FIXED = tuple(float(v) for v in FIXED_QUAT)
+
+TASKS: dict[str, TaskSpec] = {
+    "heights": TaskSpec(
+        name="heights",
+        target_names=("bottom", "middle", "top"),
+        spheres=((-0.297, -0.104, 0.052), (-0.295, -0.112, 0.174), (-0.294, -0.106, 0.245)),
+        goals=((-0.327, -0.092, 0.063), (-0.318, -0.096, 0.197), (-0.309, -0.092, 0.269)),
+        start_sphere=(-0.234, -0.112, 0.034),
+        start_point=(-0.264, -0.096, 0.051),
+        goal_quats=(_FIXED, _FIXED, _FIXED),
+        styles=("fast", "steady", "careful", "slow"),
+    ),
+    "FLT": TaskSpec(
+        name="FLT",
+        target_names=("front", "left", "top"),
+        spheres=((-0.299, -0.108, 0.061), (-0.270, -0.238, 0.036), (-0.256, -0.058, 0.187)),
+        goals=((-0.324, -0.107, 0.071), (-0.283, -0.229, 0.059), (-0.298, -0.046, 0.226)),
+        start_sphere=(-0.237, -0.055, 0.032),
+        start_point=(-0.266, -0.037, 0.041),
+        goal_quats=(_FIXED, _FIXED, _FIXED),
+        styles=("brisk",),
+    ),
+    # The 2017 real-robot sorting: two bins, front and left, each with its own drop gesture.
+    # The bins sit below the FLT front and left targets; the gestures tip the palm about its own
+    # axes (front: pour forward, left: turn the palm outward).
+    "sorting": TaskSpec(
+        name="sorting",
+        target_names=("front", "left"),
+        spheres=((-0.300, -0.108, 0.030), (-0.270, -0.238, 0.010)),
+        goals=((-0.324, -0.107, 0.071), (-0.283, -0.229, 0.059)),
+        start_sphere=(-0.237, -0.055, 0.032),
+        start_point=(-0.266, -0.037, 0.041),
+        goal_quats=(
+            tuple(_rotated(FIXED_QUAT, (1.0, 0.0, 0.0), 35.0)),
+            tuple(_rotated(FIXED_QUAT, (0.0, 0.0, 1.0), -35.0)),
+        ),
+        styles=("brisk", "steady", "careful"),
+        use_orientation=True,
+    ),
+}

@@ -2,36 +2,10 @@
 
 import numpy as np
 import pytest
+from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.duration import DURATION_METHODS, LogNormalPrior, OnsetDurationPrior, detect_onset
 from predictor.recognition import IntentionModel
-
-
-def reach(goal, duration, onset=0.0, dt=0.01, rng=None):
-    """Minimum-jerk reach from the origin to ``goal`` after a wait of ``onset`` s."""
-    t = np.arange(0.0, onset + duration + 1e-9, dt)
-    s = np.clip((t - onset) / duration, 0, 1)
-    prof = 10 * s**3 - 15 * s**4 + 6 * s**5
-    y = prof[:, None] * np.asarray(goal)[None, :]
-    if rng is not None:
-        y = y + 2e-4 * rng.standard_normal(y.shape)
-    return t, y
-
-
-GOALS = {"a": [0.1, 0.0, 0.15], "b": [0.1, 0.1, 0.0], "c": [-0.05, 0.0, 0.2]}
-
-
-def dataset(rng, n=8, onset=0.2):
-    demos, times = {}, {}
-    for k, g in GOALS.items():
-        demos[k], times[k] = [], []
-        for _ in range(n):
-            dur = np.exp(rng.normal(np.log(0.8), 0.2))
-            goal = np.asarray(g) * (1 + 0.05 * rng.standard_normal(3))
-            t, y = reach(goal, dur, onset * (1 + 0.2 * rng.standard_normal()), rng=rng)
-            demos[k].append(y)
-            times[k].append(t)
-    return demos, times
 
 
 def test_unknown_method_lists_valid_ones():

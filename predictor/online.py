@@ -1,0 +1,220 @@
+"""Online intention prediction, one sample at a time.
+
+:class:`IntentionPredictor` keeps, for every candidate duration of the model's grid, the
+sufficient statistics ``sum phi phi^T``, ``sum phi y^T`` and ``sum y^2`` of the samples seen so
+far. Each new sample adds one rank-one term per candidate (no recomputation from scratch);
+recognition and the duration posterior are then evaluated from the statistics in weight space.
+Before the onset every sample sits at phase 0 for every candidate, so detecting the onset
+later never invalidates the accumulated statistics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .recognition import BlockStats, IntentionModel, Prediction, Recognition
+
+__all__ = ["IntentionPredictor", "OnlineState", "UNDECIDED"]
+
+#: Decision reported while no task posterior has passed the threshold.
+UNDECIDED = "undecided"
+
+
+@dataclass(frozen=True)
+class OnlineState:
+    """Recognition after the latest sample.
+
+    Attributes
+    ----------
+    n_samples : int
+        Samples seen.
+    recognition : Recognition
+        Task posterior and duration estimates.
+    decision : str
+        The committed task, or ``"undecided"``.
+    """
+
+    n_samples: int
+    recognition: Recognition
+    decision: str
+
+
+class IntentionPredictor:
+    """Continuous recognition and prediction from a stream of samples.
+
+    Parameters
+    ----------
+    model : IntentionModel
+        A fitted model (``max_dwell`` must be None).
+    threshold : float
+        The predictor commits to a task once its posterior probability reaches this value;
+        until then it reports ``"undecided"``. Once committed it keeps the decision unless
+        ``sticky=False``.
+    dims : sequence of int, optional
+        Dimensions present in each sample (default all).
+    method : str, optional
+        Duration estimator (default the model's).
+    sticky : bool
+        Keep a committed decision for the rest of the movement.
+
+    Examples
+    --------
+    >>> predictor = IntentionPredictor(model, threshold=0.95)  # doctest: +SKIP
+    >>> for t, y in stream:  # doctest: +SKIP
+    ...     state = predictor.update(t, y)
+    """
+
+    def __init__(
+        self,
+        model: IntentionModel,
+        threshold: float = 0.9,
+        dims: Sequence[int] | None = None,
+        method: str | None = None,
+        sticky: bool = True,
+    ) -> None:
+        model._check_fitted()
+        if model.max_dwell is not None:
+            raise ValueError("online prediction needs a model with max_dwell=None")
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError(f"threshold must be in (0, 1], got {threshold!r}")
+        self.model = model
+        self.threshold = float(threshold)
+        self.dims = list(range(model.n_dims_)) if dims is None else [int(d) for d in dims]
+        self.method = method
+        self.sticky = sticky
+        od = model._onset_dims(model.n_dims_)
+        self._onset_cols = [self.dims.index(d) for d in od if d in self.dims]
+        self._basis = model.promps_[model.tasks_[0]].basis
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the current movement."""
+        j, m, d = self.model.grid_.size, self._basis.n_basis, len(self.dims)
+        self._gram = np.zeros((j, m, m))
+        self._cross = np.zeros((j, m, d))
+        self._sumsq = np.zeros(d)
+        self._n = 0
+        self._t0: float | None = None
+        self._y0: NDArray[np.float64] | None = None
+        self._t_last = -np.inf
+        self._onset: float | None = None if self.model.onset_threshold is not None else 0.0
+        self._times: list[float] = []
+        self._samples: list[NDArray[np.float64]] = []
+        self._decision = UNDECIDED
+
+    def add(self, t: float, y: ArrayLike) -> None:
+        """Add one sample to the sufficient statistics (no recognition).
+
+        Parameters
+        ----------
+        t : float
+            Time stamp (s), strictly after the previous one.
+        y : array-like, shape (len(dims),)
+            The sample.
+        """
+        y = np.asarray(y, dtype=float).ravel()
+        if y.shape != (len(self.dims),):
+            raise ValueError(f"a sample must have {len(self.dims)} values, got {y.shape[0]}")
+        if not (np.all(np.isfinite(y)) and np.isfinite(t)):
+            raise ValueError(f"samples and time stamps must be finite, got t={t}, y={y}")
+        if self._t0 is None:
+            self._t0, self._y0 = float(t), y.copy()
+        elif t <= self._t_last:
+            raise ValueError(f"time stamps must increase: got {t} after {self._t_last}")
+        self._t_last = float(t)
+        tr = float(t) - self._t0
+        self._times.append(float(t))
+        self._samples.append(y.copy())
+        if self._onset is None and self._onset_cols:
+            dist = np.linalg.norm(y[self._onset_cols] - self._y0[self._onset_cols])
+            if dist > self.model.onset_threshold:
+                self._onset = tr
+        yr = y.copy()
+        if self.model.relative_to_start:
+            yr[self._onset_cols] -= self._y0[self._onset_cols]
+        on = tr if self._onset is None else self._onset
+        phi = self._basis(max(tr - on, 0.0) / self.model.grid_)  # (J, M)
+        # rank-one updates of the sufficient statistics for every candidate duration
+        self._gram += phi[:, :, None] * phi[:, None, :]
+        self._cross += phi[:, :, None] * yr[None, None, :]
+        self._sumsq += yr * yr
+        self._n += 1
+        self._y_last = yr
+
+    def stats(self) -> BlockStats:
+        """Return the current sufficient statistics."""
+        if self._n == 0:
+            raise ValueError("no sample has been added yet")
+        return BlockStats(
+            self._t_last - self._t0,
+            self._onset,
+            self._gram,
+            self._cross,
+            self._sumsq,
+            self._n,
+            self._first_rel(),
+            self._y_last,
+            self._n,
+        )
+
+    def _first_rel(self) -> NDArray[np.float64]:
+        y = self._samples[0].copy()
+        if self.model.relative_to_start:
+            y[self._onset_cols] = 0.0
+        return y
+
+    def update(self, t: float, y: ArrayLike) -> OnlineState:
+        """Add one sample and return the current recognition and decision.
+
+        Parameters
+        ----------
+        t : float
+            Time stamp (s).
+        y : array-like, shape (len(dims),)
+            The sample.
+
+        Returns
+        -------
+        state : OnlineState
+        """
+        self.add(t, y)
+        rec = self.model.recognise_from_stats(self.stats(), self.dims, self.method)
+        if self._decision == UNDECIDED or not self.sticky:
+            self._decision = rec.map_task if rec.confidence >= self.threshold else UNDECIDED
+        return OnlineState(self._n, rec, self._decision)
+
+    @property
+    def decision(self) -> str:
+        """The committed task or ``"undecided"``."""
+        return self._decision
+
+    def predict(self, n_points: int = 50, task: str | None = None) -> Prediction:
+        """Predict the rest of the movement from the samples seen so far.
+
+        Parameters
+        ----------
+        n_points : int
+            Number of predicted time steps.
+        task : str, optional
+            Force the task (default: the committed task if any, else the MAP task).
+
+        Returns
+        -------
+        prediction : Prediction
+        """
+        if self._n == 0:
+            raise ValueError("no sample has been added yet")
+        if task is None and self._decision != UNDECIDED:
+            task = self._decision
+        return self.model.predict(
+            np.asarray(self._times),
+            np.asarray(self._samples),
+            dims=self.dims,
+            method=self.method,
+            task=task,
+            n_points=n_points,
+        )

@@ -1,0 +1,8 @@
+"""Predictor tests: make the shared synthetic helpers importable (pytest uses importlib mode)."""
+
+import sys
+from pathlib import Path
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:
+    sys.path.insert(0, _HERE)

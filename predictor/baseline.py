@@ -1,0 +1,140 @@
+"""Re-implementation of the 2017 pipeline (the baseline the project is measured against).
+
+As the 2017 Matlab code does it: one ProMP per task with M = 5 basis functions (centres
+(i-1)/M, width h = 1/M^2), the weights of each demonstration by least squares; the time
+modulation is chosen among the training durations of each task by least squares between the
+observed block and the mean trajectory after aligning their start points; the task is the
+one whose mean trajectory (at its chosen duration, start-aligned) has the smallest mean
+absolute distance to the observations; the prediction conditions that task's ProMP on the
+observations with an observation noise of 1e-5.
+
+References
+----------
+.. [1] O. Dermy et al., "Prediction of intention during interaction with iCub with
+   Probabilistic Movement Primitives", Frontiers in Robotics and AI 4:45, 2017; software
+   inria-larsen/icubLearningTrajectories (MatlabProgram).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .duration import DurationEstimate
+from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories
+from .recognition import Prediction, Recognition
+
+__all__ = ["Baseline2017"]
+
+
+class Baseline2017:
+    """The 2017 recognition and prediction pipeline.
+
+    Parameters
+    ----------
+    n_basis : int
+        Number of basis functions (5 in 2017).
+    noise : float
+        Observation noise variance used for conditioning (1e-5 in 2017).
+
+    Attributes
+    ----------
+    tasks_ : tuple of str
+    promps_ : dict of str to ProMP
+    """
+
+    def __init__(self, n_basis: int = 5, noise: float = 1e-5) -> None:
+        self.n_basis = n_basis
+        self.noise = noise
+
+    def fit(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]] | None = None,
+        dt: float | None = None,
+    ) -> Baseline2017:
+        """Learn one ProMP per task.
+
+        Parameters
+        ----------
+        demos : mapping of str to sequence of array-like, each shape (n_i, D)
+            Demonstrations per task.
+        times : mapping of str to sequence of array-like, each shape (n_i,), optional
+            Time stamps (s).
+        dt : float, optional
+            Sampling period when ``times`` is None.
+
+        Returns
+        -------
+        self : Baseline2017
+        """
+        self.tasks_ = tuple(demos)
+        self.promps_ = {}
+        for task in self.tasks_:
+            ys, ts = check_trajectories(demos[task], None if times is None else times[task], dt)
+            self.promps_[task] = ProMP(
+                n_basis=self.n_basis, layout="2017", ridge=1e-9, noise=self.noise
+            ).fit(ys, ts)
+        self.n_dims_ = self.promps_[self.tasks_[0]].n_dims_
+        return self
+
+    def predict(self, t: ArrayLike, y: ArrayLike, n_points: int = 50) -> Prediction:
+        """Recognise the task, choose the duration and predict the rest.
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+            Time stamps (s) of the observed samples.
+        y : array-like, shape (n, D)
+            Observed samples.
+        n_points : int
+            Number of predicted time steps.
+
+        Returns
+        -------
+        prediction : Prediction
+        """
+        if not hasattr(self, "promps_"):
+            raise NotFittedError("this Baseline2017 is not fitted yet; call fit first")
+        yy = _as_2d_finite(y, "observations", self.n_dims_)
+        tt = np.asarray(t, dtype=float).ravel()
+        tt = tt - tt[0]
+        dists, durs = [], {}
+        for task in self.tasks_:
+            pm = self.promps_[task]
+            best = (np.inf, None, None)
+            for dur in np.unique(pm.durations_):
+                mean = pm.mean_trajectory(np.clip(tt / dur, 0.0, 1.0))
+                aligned = mean - mean[0] + yy[0]
+                sq = float(((aligned - yy) ** 2).sum())
+                if sq < best[0]:
+                    best = (sq, float(dur), aligned)
+            dists.append(float(np.abs(best[2] - yy).mean()))
+            durs[task] = DurationEstimate(
+                "2017", best[1], best[1], 0.0, np.unique(pm.durations_), np.zeros(1)
+            )
+        dists = np.asarray(dists)
+        post = np.zeros(len(self.tasks_))
+        post[int(np.argmin(dists))] = 1.0
+        rec = Recognition(self.tasks_, post, -dists, durs)
+        task = rec.map_task
+        pm = self.promps_[task]
+        dur = durs[task].duration
+        posterior = pm.condition(np.clip(tt / dur, 0, 1), yy, noise=self.noise)
+        t_end = max(dur, tt[-1])
+        times = np.linspace(tt[-1], t_end, n_points)
+        z = np.clip(times / dur, 0, 1)
+        t0 = float(np.asarray(t, dtype=float).ravel()[0])
+        return Prediction(
+            task,
+            times + t0,
+            posterior.mean_trajectory(z),
+            posterior.cov_trajectory(z),
+            t_end + t0,
+            t0,
+            posterior.mean_trajectory([1.0])[0],
+            posterior.cov_trajectory([1.0])[0],
+            rec,
+        )

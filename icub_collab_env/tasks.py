@@ -119,8 +119,10 @@ TASKS: dict[str, TaskSpec] = {
         styles=("brisk",),
     ),
     # The 2017 real-robot sorting: two bins, front and left, each with its own drop gesture.
-    # The bins sit below the FLT front and left targets; the gestures tip the palm about its own
-    # axes (front: pour forward, left: turn the palm outward).
+    # The bins sit below the FLT front and left targets; the drop gestures tip the palm by 40
+    # degrees about its own x axis (front bin) or y axis (left bin). Both gestures are reachable
+    # exactly at the goal points (bounded IK: position and orientation errors below 1e-4); the
+    # two goal orientations are 56 degrees apart.
     "sorting": TaskSpec(
         name="sorting",
         target_names=("front", "left"),
@@ -129,8 +131,8 @@ TASKS: dict[str, TaskSpec] = {
         start_sphere=(-0.237, -0.055, 0.032),
         start_point=(-0.266, -0.037, 0.041),
         goal_quats=(
-            tuple(_rotated(FIXED_QUAT, (1.0, 0.0, 0.0), 35.0)),
-            tuple(_rotated(FIXED_QUAT, (0.0, 0.0, 1.0), -35.0)),
+            tuple(_rotated(FIXED_QUAT, (1.0, 0.0, 0.0), -40.0)),
+            tuple(_rotated(FIXED_QUAT, (0.0, 1.0, 0.0), -40.0)),
         ),
         styles=("brisk", "steady", "careful"),
         use_orientation=True,

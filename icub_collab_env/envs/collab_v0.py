@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -33,6 +34,7 @@ PALM_VEL_MAX = 5.0  # m/s
 FORCE_MAX = 200.0  # N
 TORQUE_MAX = 20.0  # N m
 JOINT_SLACK = 0.1  # rad beyond the (soft) joint limits
+TIME_MAX = 60.0  # s; the observed time saturates there
 
 
 @functools.cache
@@ -100,7 +102,7 @@ class ICubCollabEnv(gym.Env):
     | 20-22 | wrist force | -200 | 200 | sensor `wrist_force` | N |
     | 23-25 | wrist torque | -20 | 20 | sensor `wrist_torque` | N m |
     | 26 | contact flag (skin contact of the person) | 0 | 1 | | |
-    | 27 | time since the start | 0 | inf | | s |
+    | 27 | time since the start (saturates at 60 s) | 0 | 60 | | s |
     | 28-30 | palm position relative to the start sphere | -1 | 1 | site `start_sphere` | m |
     | 31-34 | palm quaternion w x y z (`sorting` only) | -1 | 1 | `l_hand_dh_frame` | |
 
@@ -273,7 +275,7 @@ class ICubCollabEnv(gym.Env):
                 PALM_VEL_MAX * np.ones(3),
                 FORCE_MAX * np.ones(3),
                 TORQUE_MAX * np.ones(3),
-                [1.0, np.inf],
+                [1.0, TIME_MAX],
                 np.ones(3),
             ]
         )
@@ -436,6 +438,8 @@ class ICubCollabEnv(gym.Env):
                 self._quat_ref = self._integrate_world(self._quat_ref, a[3:6])
             self.controller.step(self._pos_ref, self._quat_ref)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        if ignored and not self.human.holding(float(data.time)):
+            arm.clear_palm_wrench()  # the person let go at the end of this step
         mujoco.mj_forward(self.model, self.data)
         if ignored:
             terms = self._zero_terms()
@@ -542,6 +546,11 @@ class ICubCollabEnv(gym.Env):
             return self._renderer.render()
         if self.render_mode == "human":
             if self._viewer is None:
+                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                    raise RuntimeError(
+                        "render_mode='human' needs a display (DISPLAY is unset); "
+                        "use render_mode='rgb_array' for headless rendering"
+                    )
                 from mujoco import viewer as mj_viewer
 
                 self._viewer = mj_viewer.launch_passive(self.model, self.data)

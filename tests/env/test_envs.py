@@ -1,0 +1,326 @@
+"""Invariants of every registered env id (issue 3): conformance, determinism, semantics."""
+
+import ast
+import inspect
+import pickle
+import re
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import icub_collab_env
+from icub_collab_env.envs.collab_v0 import ICubCollabEnv
+
+ENV_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
+TERMS = ("reward_distance", "reward_orientation", "reward_ctrl")
+
+
+def make(env_id, **kw):
+    return gym.make(env_id, **kw)
+
+
+def rollout(env, seed, n, options=None, action_seed=0):
+    obs, info = env.reset(seed=seed, options=options)
+    rng = np.random.default_rng(action_seed)
+    out = [obs]
+    rewards = []
+    for _ in range(n):
+        a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        out.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            break
+    return np.array(out), np.array(rewards), info
+
+
+def test_ids_registered_with_time_limit():
+    for env_id, _, steps in icub_collab_env.ENV_IDS:
+        spec = gym.spec(env_id)
+        assert spec.namespace == "icub_collab_env"
+        assert spec.max_episode_steps == steps
+        assert isinstance(spec.entry_point, str)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_gymnasium_check_env(env_id):
+    env = make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_sb3_check_env(env_id):
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3.check_env(env.unwrapped, warn=True)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_same_seed_same_rollout_bit_for_bit(env_id):
+    a_obs, a_rew, a_info = rollout(make(env_id), seed=3, n=150)
+    b_obs, b_rew, b_info = rollout(make(env_id), seed=3, n=150)
+    assert np.array_equal(a_obs, b_obs) and np.array_equal(a_rew, b_rew)
+    assert a_info["release_time"] == b_info["release_time"]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_initial_states_and_plans_vary_across_seeds(env_id):
+    env = make(env_id)
+    obs = []
+    targets = set()
+    releases = set()
+    for seed in range(12):
+        o, info = env.reset(seed=seed)
+        obs.append(o)
+        targets.add(info["target_index"])
+        releases.add(info["release_time"])
+    obs = np.array(obs)
+    assert np.all(obs[:, :7].std(axis=0) > 0)
+    assert len(targets) == len(env.unwrapped.spec_task.target_names)
+    assert len(releases) == 12
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_pickle_round_trip_continues_identically(env_id):
+    env = make(env_id)
+    env.reset(seed=5)
+    for _ in range(40):
+        env.step(env.action_space.sample())
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(60):
+        a = env.action_space.sample()
+        o1, r1, *_ = env.step(a)
+        o2, r2, *_ = clone.step(a)
+        assert np.array_equal(o1, o2) and r1 == r2
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_observation_in_space_and_reward_is_sum_of_terms(env_id):
+    env = make(env_id)
+    obs, info = env.reset(seed=1, options={"release_fraction": 0.3})
+    assert env.observation_space.contains(obs)
+    saw_auto = False
+    for _ in range(300):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        assert r == sum(info[k] for k in TERMS)
+        if info["phase"] == "guided":
+            assert info["action_ignored"]
+        if info["action_ignored"]:
+            assert r == 0.0
+        else:
+            saw_auto = True
+            assert info["reward_distance"] == pytest.approx(-info["goal_distance"])
+        if term or trunc:
+            break
+    assert saw_auto
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_info_keys(env_id):
+    env = make(env_id)
+    _, info = env.reset(seed=0, options={"target": 1})
+    for key in (
+        "target_index",
+        "target_position",
+        "release_time",
+        "phase",
+        "goal_distance",
+        "is_success",
+        "contact",
+        "action_ignored",
+    ):
+        assert key in info
+    assert info["target_index"] == 1 and info["phase"] == "guided" and info["contact"]
+
+
+def test_target_by_name_and_observation_excludes_it():
+    env = make("icub_collab_env/FLT-v0")
+    o1, i1 = env.reset(seed=4, options={"target": "left", "release_fraction": 0.5})
+    o2, i2 = env.reset(seed=4, options={"target": "top", "release_fraction": 0.5})
+    assert i1["target_name"] == "left" and i2["target_name"] == "top"
+    # The start state does not depend on the target: nothing in the observation reveals it.
+    assert np.array_equal(o1, o2)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_full_demo_reaches_stopping_point(env_id):
+    env = make(env_id)
+    for seed in range(4):
+        _, info = env.reset(seed=seed, options={"full_demo": True})
+        while info["time"] < info["movement_end_time"] + 0.3:
+            _, _, _, trunc, info = env.step(np.zeros(env.action_space.shape))
+            assert info["phase"] == "guided" and info["contact"]
+            if trunc:
+                break
+        palm = env.unwrapped.arm.palm_pos
+        assert np.linalg.norm(palm - info["stop_point"]) < 0.03
+
+
+def test_release_semantics():
+    env = make("icub_collab_env/Heights-v0")
+    _, info = env.reset(seed=2, options={"release_fraction": 0.25})
+    plan = env.unwrapped.human.plan_
+    assert info["release_time"] == pytest.approx(plan.dwell + 0.25 * plan.duration)
+    assert info["release_fraction"] == pytest.approx(0.25)
+    released = None
+    while True:
+        obs, _, _, trunc, info = env.step(np.zeros(3))
+        if released is not None:
+            assert info["phase"] == "autonomous" and not info["action_ignored"]
+        if info["phase"] == "autonomous" and released is None:
+            # The step in which the person let go: its action was still ignored.
+            released = info["time"]
+            assert info["action_ignored"]
+            assert not info["contact"] and obs[26] == 0.0
+            assert np.all(env.unwrapped.data.xfrc_applied == 0.0)
+        if trunc:
+            break
+    assert info["release_time"] <= released < info["release_time"] + env.unwrapped.dt + 1e-9
+    _, info = env.reset(seed=2, options={"release_time": 0.5})
+    assert info["release_time"] == 0.5
+    _, info = env.reset(seed=2, options={"release_fraction": 0.0})
+    assert info["release_time"] == pytest.approx(env.unwrapped.human.plan_.dwell)
+
+
+def test_default_release_fraction_range():
+    env = make("icub_collab_env/Heights-v0")
+    fracs = [env.reset(seed=s)[1]["release_fraction"] for s in range(40)]
+    assert 0.2 <= min(fracs) and max(fracs) <= 0.6
+
+
+def test_autonomous_controller_reaches_goal():
+    env = make("icub_collab_env/Heights-v0")
+    for target in ("bottom", "top"):
+        _, info = env.reset(seed=0, options={"target": target, "release_fraction": 0.3})
+        u = env.unwrapped
+        trunc = False
+        while not trunc:
+            a = np.zeros(3)
+            if info["phase"] == "autonomous":
+                a = np.clip((info["target_position"] - u.arm.palm_pos) * 10.0, -1, 1)
+            _, _, _, trunc, info = env.step(a)
+        assert info["is_success"] and info["goal_distance"] < 0.005
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_no_nan_under_random_and_extreme_actions(env_id):
+    env = make(env_id)
+    rng = np.random.default_rng(0)
+    env.reset(seed=0, options={"release_fraction": 0.0})
+    n = env.action_space.shape[0]
+    for i in range(2000):
+        if i % 400 < 200:
+            a = rng.uniform(-3, 3, n)
+        else:
+            a = np.sign(rng.uniform(-1, 1, n)) * (1.0 if (i // 50) % 2 else -1.0)
+        obs, _, term, trunc, _ = env.step(a)
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        if term or trunc:
+            env.reset(options={"release_fraction": 0.0})
+    qvel = env.unwrapped.arm.qvel
+    assert np.all(np.abs(qvel) < 30.0)
+
+
+def test_bad_inputs_raise_clear_errors():
+    env = make("icub_collab_env/Heights-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.unwrapped.step(np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.unwrapped.step(np.zeros(4))
+    with pytest.raises(ValueError, match="bottom"):
+        env.reset(options={"target": "sideways"})
+    with pytest.raises(ValueError, match="index"):
+        env.reset(options={"target": 7})
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match=r"\[0, 1\]"):
+            env.reset(options={"release_fraction": bad})
+    with pytest.raises(ValueError, match="release_time"):
+        env.reset(options={"release_time": -1.0})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"targte": 0})
+    with pytest.raises(ValueError, match="style"):
+        env.reset(options={"style": "sloppy"})
+    with pytest.raises(ValueError, match="task"):
+        ICubCollabEnv(task="stacking")
+    with pytest.raises(ValueError, match="render_mode"):
+        ICubCollabEnv(render_mode="ascii")
+
+
+def test_out_of_range_actions_are_clipped():
+    e1, e2 = make("icub_collab_env/Heights-v0"), make("icub_collab_env/Heights-v0")
+    for e in (e1, e2):
+        e.reset(seed=0, options={"release_fraction": 0.0})
+    for _ in range(50):
+        o1, *_ = e1.step(np.array([5.0, -7.0, 2.0]))
+        o2, *_ = e2.step(np.array([1.0, -1.0, 1.0]))
+    assert np.array_equal(o1, o2)
+
+
+def test_rgb_array_rendering():
+    env = make("icub_collab_env/Heights-v0", render_mode="rgb_array", width=160, height=120)
+    env.reset(seed=0)
+    img = env.render()
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+    assert img.std() > 5.0
+    env.close()
+
+
+def test_human_render_without_display_fails_clearly(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    env = ICubCollabEnv(render_mode="human")
+    with pytest.raises(RuntimeError, match="display"):
+        env.reset(seed=0)
+
+
+def _doc_arguments_table():
+    doc = ICubCollabEnv.__doc__
+    section = doc.split("## Arguments")[1].split("##")[0]
+    rows = {}
+    for line in section.splitlines():
+        m = re.match(r"\s*\| `(\w+)` \| [^|]+ \| `?([^|`]+)`? \|", line)
+        if m:
+            rows[m.group(1)] = m.group(2).strip()
+    return rows
+
+
+def test_docstring_arguments_match_signature():
+    rows = _doc_arguments_table()
+    params = inspect.signature(ICubCollabEnv.__init__).parameters
+    names = [p for p in params if p != "self"]
+    assert list(rows) == names
+    for name in names:
+        assert ast.literal_eval(rows[name]) == params[name].default, name
+
+
+def test_docstring_has_gymnasium_sections():
+    doc = ICubCollabEnv.__doc__
+    order = [
+        "## Description",
+        "## Action Space",
+        "## Observation Space",
+        "## Human Force",
+        "## Rewards",
+        "## Starting State",
+        "## Episode End",
+        "## Arguments",
+        "## Version History",
+    ]
+    pos = [doc.index(s) for s in order]
+    assert pos == sorted(pos)
+
+
+def test_observation_table_matches_layout():
+    for env_id in ENV_IDS:
+        env = make(env_id).unwrapped
+        n = env.observation_space.shape[0]
+        assert n == (35 if env.spec_task.use_orientation else 31)

@@ -1,0 +1,182 @@
+#!/usr/bin/env python
+"""Leave-one-out evaluation of intention prediction on recorded demonstrations.
+
+For every demonstration of every task found under each ``--data`` folder (one sub-folder per
+task, recordings at any depth), the models are fitted on all the other demonstrations and
+given the first part of the left-out one: a fraction of its samples (``--observed``, the 2017
+protocol, which leaks the unknown duration) or a fixed time window (``--window-s``, leak-free).
+Each method reports the recognition rate, the RMSE of the predicted remainder (prediction and
+truth each resampled to 50 points over their own remaining durations; Euclidean error per
+point, in mm), the end-point error, the duration error and the median time per prediction.
+
+Example::
+
+    python scripts/seed_eval.py --data ../shared/seed-data/heights,../shared/seed-data/FLT
+        --json results/seed_eval.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from predictor.baseline import Baseline2017
+from predictor.io import load_dataset
+from predictor.recognition import IntentionModel
+
+#: The project's best configuration (fixed a priori, see docs/predictor.md).
+BEST = dict(
+    n_basis=12,
+    noise=1e-5,
+    duration_method="bayes",
+    onset_threshold=0.005,
+    onset_prior=True,
+    relative_to_start=True,
+)
+#: The 2017 framework (phase from the start of the recording) with the named estimators.
+PAPER = dict(
+    n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
+)
+
+METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "best")
+
+
+def make_model(method: str):
+    if method == "2017":
+        return Baseline2017(n_basis=5, noise=1e-5)
+    if method == "best":
+        return IntentionModel(**BEST)
+    if method in ("mean", "ml", "distance", "model", "bayes"):
+        return IntentionModel(duration_method=method, **PAPER)
+    raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")
+
+
+def resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
+    if len(t) < 2 or t[-1] <= t[0]:
+        return np.repeat(y[-1:], n, axis=0)
+    s = (t - t[0]) / (t[-1] - t[0])
+    u = np.linspace(0, 1, n)
+    return np.stack([np.interp(u, s, y[:, d]) for d in range(y.shape[1])], axis=1)
+
+
+def score(pred, rec_time, rec_pos, n_obs):
+    truth = resample(rec_time[n_obs - 1 :], rec_pos[n_obs - 1 :])
+    guess = resample(pred.times, pred.mean[:, :3])
+    err = np.linalg.norm(guess - truth, axis=1)
+    rmse = float(np.sqrt(np.mean(err**2))) * 1000
+    endpoint = float(err[-1]) * 1000
+    true_dur = rec_time[-1] - rec_time[0]
+    dur_err = abs((pred.end_time - rec_time[0]) - true_dur) / true_dur * 100
+    return rmse, endpoint, dur_err
+
+
+def protocols(observed, windows):
+    return [("fraction", p) for p in observed] + [("window", w) for w in windows]
+
+
+def n_observed(rec, protocol, value):
+    n = len(rec.time)
+    if protocol == "fraction":
+        k = int(round(value * n))
+    else:
+        k = int(np.searchsorted(rec.time - rec.time[0], value, side="right"))
+    if k >= n - 1:
+        return None  # the block would cover the whole movement: not a prediction
+    return max(k, 2)
+
+
+def evaluate(name, data, methods, observed, windows, limit=None):
+    tasks = list(data)
+    items = [(k, i) for k in tasks for i in range(len(data[k]))]
+    if limit:
+        rng = np.random.default_rng(0)
+        items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
+    acc = {}
+    for task, i in tqdm(items, desc=f"{name} leave-one-out", unit="test"):
+        train = {
+            k: [r.position for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks
+        }
+        times = {k: [r.time for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks}
+        rec = data[task][i]
+        for method in methods:
+            model = make_model(method).fit(train, times)
+            for proto, value in protocols(observed, windows):
+                n_obs = n_observed(rec, proto, value)
+                if n_obs is None:
+                    continue
+                t0 = time.perf_counter()
+                pred = model.predict(rec.time[:n_obs], rec.position[:n_obs])
+                ms = (time.perf_counter() - t0) * 1000
+                rmse, endpoint, dur_err = score(pred, rec.time, rec.position, n_obs)
+                acc.setdefault((method, proto, value), []).append(
+                    (pred.task == task, rmse, endpoint, dur_err, ms)
+                )
+    rows = []
+    for (method, proto, value), res in acc.items():
+        a = np.array(res, dtype=float)
+        rows.append(
+            {
+                "dataset": name,
+                "method": method,
+                "protocol": proto,
+                "observed": value,
+                "n_tests": len(res),
+                "recognition_pct": round(100 * a[:, 0].mean(), 2),
+                "rmse_mm": round(a[:, 1].mean(), 2),
+                "rmse_median_mm": round(float(np.median(a[:, 1])), 2),
+                "endpoint_mm": round(a[:, 2].mean(), 2),
+                "endpoint_median_mm": round(float(np.median(a[:, 2])), 2),
+                "duration_err_pct": round(a[:, 3].mean(), 2),
+                "ms_per_prediction": round(float(np.median(a[:, 4])), 3),
+            }
+        )
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--data", required=True, help="dataset folder(s), comma separated (one sub-folder per task)"
+    )
+    ap.add_argument("--observed", default="0.2,0.3,0.4,0.5,0.7,0.9", help="observed fractions")
+    ap.add_argument("--window-s", default="0.3,0.5,0.8", help="observed windows in seconds")
+    ap.add_argument("--methods", default=",".join(METHODS), help=f"comma separated, from {METHODS}")
+    ap.add_argument("--json", type=Path, help="write the rows to this JSON file")
+    ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
+    args = ap.parse_args(argv)
+    methods = [m for m in args.methods.split(",") if m]
+    for m in methods:
+        if m not in METHODS:
+            ap.error(f"unknown method {m!r}; valid methods are {METHODS}")
+    observed = [float(x) for x in args.observed.split(",") if x]
+    windows = [float(x) for x in args.window_s.split(",") if x]
+    rows = []
+    for folder in args.data.split(","):
+        folder = Path(folder)
+        data = dict(load_dataset(folder))
+        rows += evaluate(folder.name, data, methods, observed, windows, args.limit)
+    cols = ("obs", "n", "rec%", "rmse", "med", "end", "dur%", "ms")
+    hdr = f"{'dataset':8s} {'method':9s} {'protocol':8s} " + " ".join(f"{c:>6s}" for c in cols)
+    print(hdr)
+    for r in rows:
+        print(
+            f"{r['dataset']:8s} {r['method']:9s} {r['protocol']:8s} {r['observed']:5.2f} "
+            f"{r['n_tests']:4d} "
+            f"{r['recognition_pct']:6.1f} {r['rmse_mm']:6.1f} {r['rmse_median_mm']:6.1f} "
+            f"{r['endpoint_mm']:6.1f} {r['duration_err_pct']:6.1f} {r['ms_per_prediction']:6.2f}"
+        )
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(rows, indent=1))
+        print(f"wrote {len(rows)} rows to {args.json}")
+
+
+if __name__ == "__main__":
+    main()

@@ -40,11 +40,11 @@ class PersonStyle:
 #: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
 #: 1.3-1.9, 1.3-1.7 and 2.4-2.8 s, dwell medians 0.17-0.46 s) and the FLT session (0.56-1.15 s).
 STYLES: dict[str, PersonStyle] = {
-    "fast": PersonStyle("fast", 0.55, (0.12, 0.24)),
-    "steady": PersonStyle("steady", 1.0, (0.18, 0.36)),
-    "careful": PersonStyle("careful", 1.35, (0.15, 0.35)),
-    "slow": PersonStyle("slow", 2.2, (0.25, 0.5)),
-    "brisk": PersonStyle("brisk", 0.65, (0.08, 0.25)),
+    "fast": PersonStyle("fast", 0.55, (0.02, 0.12)),
+    "steady": PersonStyle("steady", 1.0, (0.05, 0.2)),
+    "careful": PersonStyle("careful", 1.35, (0.03, 0.15)),
+    "slow": PersonStyle("slow", 2.2, (0.05, 0.25)),
+    "brisk": PersonStyle("brisk", 0.65, (0.0, 0.08)),
 }
 
 
@@ -159,8 +159,8 @@ class ScriptedHuman:
         stop_offset_std: float = 0.006,
         scatter_std: float = 0.005,
         duration_log_std: float = 0.15,
-        bump_fraction: tuple[float, float] = (0.03, 0.2),
-        tremor_amplitude: float = 0.0007,
+        bump_fraction: tuple[float, float] = (0.02, 0.15),
+        tremor_amplitude: float = 0.0005,
     ):
         self.stiffness = stiffness
         self.damping = damping

@@ -453,7 +453,7 @@ def solve_ik(
     quat: NDArray[np.float64] | None = FIXED_QUAT,
     q0: NDArray[np.float64] | None = None,
     orientation_weight: float = 0.01,
-    tol: float = 1e-8,
+    tol: float = 1e-6,
 ) -> tuple[NDArray[np.float64], float, float]:
     """Bounded least-squares IK of the palm: position first, orientation as a weighted term.
 

@@ -99,7 +99,8 @@ def simulate_demos(
     list of dict
         Per demonstration: ``target_index``, ``target_name``, ``style``, ``time`` (n,),
         ``hand`` (n, 3), ``quat`` (n, 4), ``wrench`` (n, 6), ``qpos`` (n, 7), ``qvel`` (n, 7),
-        ``human_force`` (n, 3), ``stop_point`` (3,), ``seed``.
+        ``human_wrench`` (n, 6: the person's force and torque at the palm during the step that
+        led to the sample), ``stop_point`` (3,), ``seed``, ``style``.
     """
     env = gym.make(env_id)
     u = env.unwrapped
@@ -113,7 +114,7 @@ def simulate_demos(
     for i, (target, _) in enumerate(jobs):
         _, info = env.reset(seed=seed + i, options={"target": target, "full_demo": True})
         rows: dict[str, list] = {k: [] for k in ("time", "hand", "quat", "wrench", "qpos")}
-        rows["qvel"], rows["human_force"] = [], []
+        rows["qvel"], rows["human_wrench"] = [], []
 
         def record(u=u, rows=rows):
             rows["time"].append(float(u.data.time))
@@ -122,7 +123,7 @@ def simulate_demos(
             rows["wrench"].append(u.arm.wrench())
             rows["qpos"].append(u.arm.qpos)
             rows["qvel"].append(u.arm.qvel)
-            rows["human_force"].append(u.data.xfrc_applied[u.arm.hand_body, :3].copy())
+            rows["human_wrench"].append(u.human_wrench)
 
         record()
         end = info["movement_end_time"] + SETTLE_S

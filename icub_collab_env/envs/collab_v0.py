@@ -289,6 +289,7 @@ class ICubCollabEnv(gym.Env):
         self._viewer = None
         self._target = 0
         self._released_at: float | None = None
+        self._human_wrench = np.zeros(6)
         self._pos_ref = np.zeros(3)
         self._quat_ref = FIXED_QUAT.copy()
 
@@ -297,6 +298,11 @@ class ICubCollabEnv(gym.Env):
     def joint_names(self) -> tuple[str, ...]:
         """Names of the observed joints, in observation order."""
         return ARM_JOINTS
+
+    @property
+    def human_wrench(self) -> NDArray[np.float64]:
+        """Force (N) and torque (N m) the person applied at the palm in the last step, (6,)."""
+        return self._human_wrench.copy()
 
     def _parse_options(self, options: dict[str, Any] | None) -> dict[str, Any]:
         allowed = {"target", "release_fraction", "release_time", "full_demo", "style"}
@@ -373,6 +379,7 @@ class ICubCollabEnv(gym.Env):
             release_range=self.release_range,
         )
         self._released_at = None
+        self._human_wrench = np.zeros(6)
         self._pos_ref = self.arm.palm_pos
         self._quat_ref = self.arm.palm_quat
         self._last_action_ignored = True
@@ -420,6 +427,7 @@ class ICubCollabEnv(gym.Env):
             lin, ang = arm.palm_velocity()
             force, torque = self.human.wrench(t, arm.palm_pos, lin, arm.palm_quat, ang)
             arm.apply_palm_wrench(force, torque)
+            self._human_wrench = np.concatenate([force, torque])
             self.follower.step()
         else:
             if self._released_at is None:
@@ -438,8 +446,9 @@ class ICubCollabEnv(gym.Env):
                 self._quat_ref = self._integrate_world(self._quat_ref, a[3:6])
             self.controller.step(self._pos_ref, self._quat_ref)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        if ignored and not self.human.holding(float(data.time)):
+        if not self.human.holding(float(data.time)):
             arm.clear_palm_wrench()  # the person let go at the end of this step
+            self._human_wrench = np.zeros(6)
         mujoco.mj_forward(self.model, self.data)
         if ignored:
             terms = self._zero_terms()
@@ -522,6 +531,7 @@ class ICubCollabEnv(gym.Env):
             "style": plan.style,
             "phase": "guided" if holding else "autonomous",
             "contact": holding,
+            "human_wrench": self._human_wrench.copy(),
             "action_ignored": action_ignored,
             "goal_distance": dist,
             "orientation_error": ori,

@@ -626,7 +626,10 @@ class ProMP:
         new = copy.copy(self)
         new.weight_mean_ = new_mu
         new.weight_cov_ = 0.5 * (new_cov + new_cov.T)
-        # Cholesky of the posterior may not exist with zero noise (singular); keep a PSD factor.
-        evals, evecs = np.linalg.eigh(new.weight_cov_)
-        new.weight_chol_ = evecs * np.sqrt(np.maximum(evals, 0.0))
+        try:
+            new.weight_chol_ = np.linalg.cholesky(new.weight_cov_)
+        except np.linalg.LinAlgError:
+            # singular posterior (zero noise): keep a PSD square root instead
+            evals, evecs = np.linalg.eigh(new.weight_cov_)
+            new.weight_chol_ = evecs * np.sqrt(np.maximum(evals, 0.0))
         return new

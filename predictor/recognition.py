@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import logsumexp
 
 from .duration import (
     DurationEstimate,
@@ -35,6 +34,15 @@ from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories, pha
 __all__ = ["BlockStats", "IntentionModel", "Prediction", "Recognition", "batched_log_marginal"]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+def logsumexp(x: NDArray[np.float64]) -> float:
+    """Log of the sum of exponentials of a 1-D array (``-inf`` entries allowed)."""
+    x = np.asarray(x, dtype=float)
+    m = float(np.max(x))
+    if not np.isfinite(m):
+        return m
+    return m + float(np.log(np.exp(x - m).sum()))
 
 
 @dataclass(frozen=True)
@@ -185,9 +193,9 @@ def batched_log_marginal(
 
     Parameters
     ----------
-    mu : ndarray, shape (d * M,)
-        Prior weight mean of the observed dimensions.
-    chol : ndarray, shape (d * M, d * M)
+    mu : ndarray, shape (d * M,) or (K, d * M)
+        Prior weight mean of the observed dimensions (optionally for K tasks at once).
+    chol : ndarray, shape (d * M, d * M) or (K, d * M, d * M)
         Cholesky factor of their prior weight covariance.
     gram : ndarray, shape (J, M, M)
         ``phi^T phi`` for each candidate.
@@ -195,45 +203,64 @@ def batched_log_marginal(
         ``phi^T y`` for each candidate.
     sumsq : ndarray, shape (d,)
         ``sum_t y_t^2`` per dimension.
-    noise : ndarray, shape (d,)
+    noise : ndarray, shape (d,) or (K, d)
         Observation noise variances.
     n_samples : int
         Number of observed time steps.
 
     Returns
     -------
-    ll : ndarray, shape (J,)
+    ll : ndarray, shape (J,) or (K, J)
         Log marginal likelihoods.
-    c : ndarray, shape (J, dM, dM)
+    c : ndarray, shape ([K,] J, dM, dM)
         Cholesky factors of ``B = I + L^T A L``.
-    u : ndarray, shape (J, dM)
+    u : ndarray, shape ([K,] J, dM)
         Whitened innovations ``C^-1 L^T Phi^T R^-1 (y - Phi mu)``.
     """
-    m = gram.shape[-1]
-    d = noise.shape[0]
+    single = mu.ndim == 1
+    mu, chol, noise = (np.atleast_2d(mu), chol[None] if single else chol, np.atleast_2d(noise))
+    n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
+    d = noise.shape[1]
     p = m * d
-    lt_a_l = np.zeros((gram.shape[0], p, p))
-    v = np.zeros((gram.shape[0], p))
-    r_r = np.zeros(gram.shape[0])
+    # Augmented matrix [[B, v], [v^T, s]]: its Cholesky factor holds C (factor of B) and, in
+    # its last row, u = C^-1 v and sqrt(s - u^T u); one factorisation gives the determinant
+    # and the Woodbury quadratic form without a separate triangular solve.
+    btl = np.zeros((n_tasks, n_cand, p, p))
+    v = np.zeros((n_tasks, n_cand, p))
+    r_r = np.zeros((n_tasks, n_cand))
     for k in range(d):
-        lk = chol[k * m : (k + 1) * m]  # (M, P)
-        muk = mu[k * m : (k + 1) * m]
-        gl = gram @ lk  # (J, M, P)
-        lt_a_l += np.swapaxes(gl, 1, 2) @ lk / noise[k]
-        gk = (cross[:, :, k] - gram @ muk) / noise[k]  # (J, M): Phi^T R^-1 (y - Phi mu)
-        v += gk @ lk
-        r_r += (sumsq[k] - 2.0 * cross[:, :, k] @ muk + (gram @ muk) @ muk) / noise[k]
+        lk = np.ascontiguousarray(chol[:, k * m : (k + 1) * m])  # (K, M, P)
+        muk = np.ascontiguousarray(mu[:, k * m : (k + 1) * m])  # (K, M)
+        rk = noise[:, k][:, None]  # (K, 1)
+        # L_k^T G L_k / r_k for every task and candidate, as (K*J) stacked products
+        gl = (gram[None] @ lk[:, None]).reshape(n_tasks, n_cand, m, p)  # (K, J, M, P)
+        lkt = np.ascontiguousarray(np.swapaxes(lk, 1, 2)) / rk[..., None]  # (K, P, M)
+        btl += lkt[:, None] @ gl
+        gmu = muk @ gram  # (J, K, M): G mu (G symmetric)
+        gmu = np.swapaxes(gmu, 0, 1)  # (K, J, M)
+        gk = (cross[None, :, :, k] - gmu) / rk[..., None]  # Phi^T R^-1 (y - Phi mu)
+        v += gk @ lk  # (K, J, P)
+        r_r += (sumsq[k] - 2.0 * (muk @ cross[:, :, k].T) + (gmu * muk[:, None]).sum(-1)) / rk
+    aug = np.empty((n_tasks, n_cand, p + 1, p + 1))
+    aug[:, :, :p, :p] = btl
     idx = np.arange(p)
-    lt_a_l[:, idx, idx] += 1.0
-    c = np.linalg.cholesky(lt_a_l)
-    u = np.linalg.solve(c, v[..., None])[..., 0]
-    # Equation (4) of the weight-space identities: Woodbury for the quadratic form and the
-    # matrix determinant lemma for log |Phi Sigma Phi^T + R| (see predictor._linalg).
-    quad = r_r - np.einsum("ji,ji->j", u, u)
-    logdet = n_samples * np.log(noise).sum() + 2.0 * np.log(np.diagonal(c, axis1=1, axis2=2)).sum(
-        axis=1
-    )
+    aug[:, :, idx, idx] += 1.0
+    aug[:, :, p, :p] = v
+    aug[:, :, :p, p] = v
+    # u^T u = v^T B^-1 v <= v^T v because B >= I, so this keeps the augmented matrix PD
+    aug[:, :, p, p] = (v * v).sum(-1) + 1.0
+    full = np.linalg.cholesky(aug)
+    c = full[:, :, :p, :p]
+    u = full[:, :, p, :p]
+    # Woodbury for the quadratic form and the matrix determinant lemma for
+    # log |Phi Sigma Phi^T + R| (see predictor._linalg).
+    quad = r_r - (u * u).sum(-1)
+    logdet = n_samples * np.log(noise).sum(-1)[:, None] + 2.0 * np.log(
+        np.diagonal(c, axis1=-2, axis2=-1)
+    ).sum(-1)
     ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
+    if single:
+        return ll[0], c[0], u[0]
     return ll, c, u
 
 
@@ -421,6 +448,7 @@ class IntentionModel:
         self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
+        self._longest = None
         return self
 
     @staticmethod
@@ -472,7 +500,10 @@ class IntentionModel:
             raise ValueError("the observed block must contain at least one sample, got 0")
         if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0):
             raise ValueError("observation times must be finite and strictly increasing")
-        longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
+        longest = self.__dict__.get("_longest")
+        if longest is None:
+            longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
+            self._longest = longest
         if tt[-1] - tt[0] > 3.0 * longest:
             raise ValueError(
                 f"the observed block lasts {tt[-1] - tt[0]:.3g} s, longer than any training "
@@ -518,15 +549,22 @@ class IntentionModel:
         self, task: str, st: BlockStats, obs_dims: list[int], use_dims: Sequence[int] | None
     ) -> NDArray[np.float64]:
         dims = tuple(obs_dims) if use_dims is None else tuple(int(d) for d in use_dims)
-        if not set(dims) <= set(obs_dims):
-            raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
-        cols = [obs_dims.index(d) for d in dims]
-        mu, chol = self._sub_prior(task, dims)
-        noise = self._noise(task)[list(dims)]
-        ll, _, _ = batched_log_marginal(
-            mu, chol, st.gram, st.cross[:, :, cols], st.sumsq[cols], noise, st.n
-        )
-        return ll
+        cache = st.__dict__.setdefault("_ll_cache", {})
+        if dims not in cache:
+            if not set(dims) <= set(obs_dims):
+                raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
+            cols = [obs_dims.index(d) for d in dims]
+            cross = np.ascontiguousarray(st.cross[:, :, cols])
+            sumsq = st.sumsq[cols]
+            cache[dims] = {}
+            for k in self.tasks_:
+                # one call per task: numpy's batched matmul is much slower when broadcast
+                # over a task axis than a short Python loop over K tasks
+                mu, chol = self._sub_prior(k, dims)
+                noise = self._noise(k)[list(dims)]
+                ll, _, _ = batched_log_marginal(mu, chol, st.gram, cross, sumsq, noise, st.n)
+                cache[dims][k] = ll
+        return cache[dims][task]
 
     def _estimate(
         self, task: str, method: str, obs_dims: list[int], st: BlockStats
@@ -719,11 +757,12 @@ class IntentionModel:
         -------
         prediction : Prediction
         """
-        rec = self.recognise(t, y, dims, method)
+        tt, yy, obs_dims, onset = self._prepare(t, y, dims)
+        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
+        rec = self.recognise_from_stats(st, obs_dims, method)
         task = rec.map_task if task is None else task
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
-        tt, yy, obs_dims, _ = self._prepare(t, y, dims)
         times, mean, cov, t_end, gm, gc = self._predict_task(
             task, tt, yy, obs_dims, rec.durations[task], n_points
         )
@@ -766,8 +805,9 @@ class IntentionModel:
         prediction : Prediction
             ``task == "mixture"``; ``times`` and ``end_time`` are posterior-weighted.
         """
-        rec = self.recognise(t, y, dims, method)
-        tt, yy, obs_dims, _ = self._prepare(t, y, dims)
+        tt, yy, obs_dims, onset = self._prepare(t, y, dims)
+        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
+        rec = self.recognise_from_stats(st, obs_dims, method)
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         parts = [
             self._predict_task(k, tt, yy, obs_dims, rec.durations[k], n_points) for k in self.tasks_

@@ -94,13 +94,20 @@ class RBFBasis:
             Each row sums to one.
         """
         z = np.asarray(z, dtype=float)
-        d = z[..., None] - self.centers
+        c = self.centers
+        d = z[..., None] - c
         # Equation (2) of [1]: psi_i(z) = exp(-(z - c_i)^2 / (2h)), normalised over i.
-        # The max is subtracted before exponentiating so the normalisation never underflows.
-        logits = -0.5 * d * d / self.h
-        logits -= logits.max(axis=-1, keepdims=True)
-        psi = np.exp(logits)
-        return psi / psi.sum(axis=-1, keepdims=True)
+        logits = d * d
+        logits *= -0.5 / self.h
+        # Within one unit of the centres the nearest logit stays above -1/(2h) > -700, so
+        # exp cannot underflow to zero for every basis; elsewhere subtract the max first.
+        if z.size and not (
+            0.5 / self.h < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0
+        ):
+            logits -= logits.max(axis=-1, keepdims=True)
+        psi = np.exp(logits, out=logits)
+        psi /= psi.sum(axis=-1, keepdims=True)
+        return psi
 
 
 def block_design(phi: ArrayLike, n_dims: int) -> NDArray[np.float64]:

@@ -529,10 +529,24 @@ class IntentionModel:
     ) -> BlockStats:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
-        z = np.maximum(tt - on, 0.0)[None, :] / grid[:, None]  # (J, n)
-        phi = self.promps_[self.tasks_[0]].basis(z)  # (J, n, M)
-        gram = np.swapaxes(phi, 1, 2) @ phi
-        cross = np.swapaxes(phi, 1, 2) @ yy
+        basis = self.promps_[self.tasks_[0]].basis
+        # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
+        pre = int(np.searchsorted(tt, on, side="right"))
+        phi0 = basis(np.zeros(1))[0]  # (M,)
+        gram = np.broadcast_to(pre * np.outer(phi0, phi0), (grid.size, phi0.size, phi0.size))
+        cross = np.broadcast_to(
+            np.outer(phi0, yy[:pre].sum(axis=0)), (grid.size, phi0.size, yy.shape[1])
+        )
+        if pre < tt.size:
+            # phases beyond 1 only occur for candidates shorter than the elapsed movement,
+            # which are excluded (BlockStats.allowed); clipping keeps the basis cheap there
+            z = np.minimum((tt[pre:] - on)[None, :] / grid[:, None], 1.0)  # (J, n')
+            phi = basis(z)  # (J, n', M)
+            phit = np.swapaxes(phi, 1, 2)
+            gram = gram + phit @ phi
+            cross = cross + phit @ yy[pre:]
+        else:
+            gram, cross = gram.copy(), cross.copy()
         return BlockStats(
             float(tt[-1]),
             onset,

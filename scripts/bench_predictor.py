@@ -1,0 +1,132 @@
+#!/usr/bin/env python
+"""Benchmark one full prediction, one online update and the 2017 pipeline (single thread).
+
+Synthetic K-task reaching data (minimum-jerk profiles with random goals, durations and waits)
+of the sizes in issue 4: K = 3 tasks, 3 position dimensions, M basis functions, 300 observed
+samples, a grid of J candidate durations. Reported times are medians over repetitions.
+
+Example::
+
+    python scripts/bench_predictor.py --json results/bench_predictor.json
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from predictor.baseline import Baseline2017  # noqa: E402
+from predictor.online import IntentionPredictor  # noqa: E402
+from predictor.recognition import IntentionModel  # noqa: E402
+
+
+def reach(goal, duration, onset, dt, rng):
+    t = np.arange(0.0, onset + duration, dt)
+    s = np.clip((t - onset) / duration, 0, 1)
+    prof = 10 * s**3 - 15 * s**4 + 6 * s**5
+    return t, prof[:, None] * goal[None, :] + 2e-4 * rng.standard_normal((t.size, 3))
+
+
+def make_data(rng, n_tasks, n_demos, dt):
+    demos, times = {}, {}
+    for k in range(n_tasks):
+        g = rng.normal(0, 0.15, 3)
+        demos[f"task{k}"], times[f"task{k}"] = [], []
+        for _ in range(n_demos):
+            t, y = reach(g * (1 + 0.05 * rng.standard_normal(3)), rng.uniform(2.5, 4.0),
+                         rng.uniform(0.2, 0.4), dt, rng)  # fmt: skip
+            demos[f"task{k}"].append(y)
+            times[f"task{k}"].append(t)
+    return demos, times
+
+
+def median_ms(fn, reps):
+    out = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t0) * 1000)
+    return float(np.median(out))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--tasks", type=int, default=3)
+    ap.add_argument("--basis", type=int, nargs="+", default=[12, 16], help="basis sizes to time")
+    ap.add_argument("--observed", type=int, default=300, help="observed samples")
+    ap.add_argument("--durations", type=int, default=50, help="candidate durations in the grid")
+    ap.add_argument("--reps", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    dt = 0.01
+    demos, times = make_data(rng, args.tasks, 10, dt)
+    t_obs, y_obs = reach(demos["task0"][0][-1], 3.5, 0.3, dt, rng)
+    t_obs, y_obs = t_obs[: args.observed], y_obs[: args.observed]
+    results = {
+        "tasks": args.tasks,
+        "dims": 3,
+        "observed_samples": int(t_obs.size),
+        "duration_candidates": args.durations,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "cpu_count": os.cpu_count(),
+        "threads": 1,
+        "by_basis": {},
+    }
+    base = Baseline2017().fit(demos, times)
+    baseline_ms = median_ms(lambda: base.predict(t_obs, y_obs), max(20, args.reps // 4))
+    for m in tqdm(args.basis, desc="basis sizes"):
+        model = IntentionModel(n_basis=m, noise=1e-5, n_durations=args.durations).fit(demos, times)
+        model.predict(t_obs, y_obs)
+        full = median_ms(lambda model=model: model.predict(t_obs, y_obs), args.reps)
+        rec = median_ms(lambda model=model: model.recognise(t_obs, y_obs), args.reps)
+        online = IntentionPredictor(model)
+        for tk, yk in zip(t_obs[: -args.reps], y_obs[: -args.reps], strict=True):
+            online.add(tk, yk)
+        upd = []
+        for tk, yk in zip(t_obs[-args.reps :], y_obs[-args.reps :], strict=True):
+            t0 = time.perf_counter()
+            online.add(tk, yk)
+            upd.append((time.perf_counter() - t0) * 1000)
+        state_ms = median_ms(
+            lambda online=online, model=model: model.recognise_from_stats(online.stats()), args.reps
+        )
+        results["by_basis"][str(m)] = {
+            "full_prediction_ms": full,
+            "recognition_ms": rec,
+            "online_update_ms": float(np.median(upd)),
+            "online_recognition_from_stats_ms": state_ms,
+        }
+    main_m = str(max(args.basis))
+    results.update(
+        {
+            "n_basis": int(main_m),
+            "full_prediction_ms": results["by_basis"][main_m]["full_prediction_ms"],
+            "online_update_ms": results["by_basis"][main_m]["online_update_ms"],
+            "baseline_2017_ms": baseline_ms,
+        }
+    )
+    results["speedup_vs_2017"] = baseline_ms / results["full_prediction_ms"]
+    print(json.dumps(results, indent=1))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -30,21 +30,28 @@ class PersonStyle:
         Median duration (s) of the movement itself (after the dwell).
     dwell_s : tuple of float
         Range (s) of the initial dwell, drawn uniformly.
+    distance_exponent : float
+        The movement duration scales as ``(distance / reference_m) ** distance_exponent``.
+    reference_m : float
+        Distance (m) at which the median duration is ``movement_s``.
     """
 
     name: str
     movement_s: float
     dwell_s: tuple[float, float]
+    distance_exponent: float = 0.0
+    reference_m: float = 0.15
 
 
 #: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
-#: 1.3-1.9, 1.3-1.7 and 2.4-2.8 s, dwell medians 0.17-0.46 s) and the FLT session (0.56-1.15 s).
+#: 1.3-1.9, 1.3-1.7 and 2.4-2.8 s, dwell medians 0.17-0.46 s, about the same for the three
+#: heights) and to the FLT session (0.56-1.15 s, longer for the farther targets).
 STYLES: dict[str, PersonStyle] = {
     "fast": PersonStyle("fast", 0.55, (0.02, 0.12)),
     "steady": PersonStyle("steady", 1.0, (0.05, 0.2)),
     "careful": PersonStyle("careful", 1.35, (0.03, 0.15)),
     "slow": PersonStyle("slow", 2.2, (0.05, 0.25)),
-    "brisk": PersonStyle("brisk", 0.65, (0.0, 0.08)),
+    "brisk": PersonStyle("brisk", 0.7, (0.0, 0.08), distance_exponent=0.5),
 }
 
 
@@ -218,8 +225,10 @@ class ScriptedHuman:
         """
         style = STYLES[styles[int(rng.integers(len(styles)))]]
         dwell = float(rng.uniform(*style.dwell_s))
+        nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
+        median = style.movement_s * (nominal / style.reference_m) ** style.distance_exponent
         duration = float(
-            np.clip(style.movement_s * np.exp(rng.normal(0.0, self.duration_log_std)), 0.35, 3.6)
+            np.clip(median * np.exp(rng.normal(0.0, self.duration_log_std)), 0.35, 3.6)
         )
         stop = (
             np.asarray(nominal_stop, dtype=float)

@@ -324,3 +324,32 @@ def test_observation_table_matches_layout():
         env = make(env_id).unwrapped
         n = env.observation_space.shape[0]
         assert n == (35 if env.spec_task.use_orientation else 31)
+
+
+def test_works_with_render_collection():
+    from gymnasium.wrappers import RenderCollection
+
+    env = RenderCollection(
+        make("icub_collab_env/FLT-v0", render_mode="rgb_array", width=64, height=48)
+    )
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(3, dtype=np.float32))
+    frames = env.render()
+    assert len(frames) == 4 and frames[0].shape == (48, 64, 3)
+
+
+def test_record_video(tmp_path):
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    venv = RecordVideo(
+        make("icub_collab_env/FLT-v0", render_mode="rgb_array", width=64, height=48),
+        str(tmp_path),
+        episode_trigger=lambda k: True,
+    )
+    venv.reset(seed=0)
+    for _ in range(5):
+        venv.step(np.zeros(3, dtype=np.float32))
+    venv.close()
+    assert list(tmp_path.glob("*.mp4"))

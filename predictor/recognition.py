@@ -14,12 +14,14 @@ References
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._linalg import posterior_from_stats
 from .duration import (
     DurationEstimate,
     LogNormalPrior,
@@ -155,6 +157,8 @@ class BlockStats:
         First and last samples (start-relative when the model is).
     n_observed : int
         Number of samples seen (including any dwell samples left out of the statistics).
+    log_jacobian : float
+        Log-Jacobian of the noise whitening over all observed dimensions (0 for white noise).
     """
 
     t_last: float
@@ -166,6 +170,7 @@ class BlockStats:
     y_first: NDArray[np.float64]
     y_last: NDArray[np.float64]
     n_observed: int
+    log_jacobian: float = 0.0
 
     def allowed(self, grid: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Candidate durations compatible with the block (the movement is not over yet)."""
@@ -309,6 +314,14 @@ class IntentionModel:
         Model the onset dimensions (positions) relative to the first sample of each
         movement: the start point varies between sessions and people, and the displacement
         is what carries the intention. Predictions are returned in absolute coordinates.
+    onset_offsets : sequence of float or None
+        Offsets (s) added to the detected onset and marginalised with a uniform prior (the
+        threshold crossing jitters by a few samples). None uses the detected onset only.
+    noise_time_constant : float or None
+        Correlation time tau (s) of an Ornstein-Uhlenbeck (continuous AR(1)) observation
+        noise, ``corr(eps_t, eps_s) = exp(-|t - s| / tau)``: at 100 Hz successive residuals
+        are strongly correlated and white noise makes the likelihood far too confident. The
+        likelihood and the conditioning use the exactly whitened rows. None is white noise.
 
     Attributes
     ----------
@@ -349,6 +362,8 @@ class IntentionModel:
         point_estimate: str = "mean",
         onset_prior: bool = True,
         relative_to_start: bool = True,
+        onset_offsets: Sequence[float] | None = None,
+        noise_time_constant: float | None = None,
     ) -> None:
         self.n_basis = n_basis
         self.width = width
@@ -366,6 +381,8 @@ class IntentionModel:
         self.point_estimate = point_estimate
         self.onset_prior = onset_prior
         self.relative_to_start = relative_to_start
+        self.onset_offsets = onset_offsets
+        self.noise_time_constant = noise_time_constant
 
     # ------------------------------------------------------------------ learning
     def _onset_dims(self, n_dims: int) -> list[int]:
@@ -530,6 +547,14 @@ class IntentionModel:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
         basis = self.promps_[self.tasks_[0]].basis
+        if self.noise_time_constant is not None:
+            z = np.minimum(np.maximum(tt - on, 0.0)[None, :] / grid[:, None], 1.0)
+            phi_w, y_w, log_jac = self._whiten(tt, basis(z), yy)
+            phit = np.swapaxes(phi_w, 1, 2)
+            return BlockStats(
+                float(tt[-1]), onset, phit @ phi_w, phit @ y_w, (y_w**2).sum(axis=0),
+                yy.shape[0], yy[0], yy[-1], n_obs, log_jac,
+            )  # fmt: skip
         # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
         pre = int(np.searchsorted(tt, on, side="right"))
         phi0 = basis(np.zeros(1))[0]  # (M,)
@@ -559,6 +584,28 @@ class IntentionModel:
             n_obs,
         )
 
+    def _ar_coefficients(self, tt: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """Per-step AR(1) coefficients rho_t and innovation scales 1 / sqrt(1 - rho_t^2)."""
+        rho = np.exp(-np.diff(tt) / float(self.noise_time_constant))
+        return rho, 1.0 / np.sqrt(1.0 - rho * rho)
+
+    def _whiten(
+        self, tt: NDArray[np.float64], phi: NDArray[np.float64], yy: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """Whiten basis rows and samples for Ornstein-Uhlenbeck (AR(1)) observation noise.
+
+        With ``eps_t = rho_t eps_{t-1} + eta_t``, ``rho_t = exp(-dt_t / tau)`` and a stationary
+        variance r, the rows ``(x_t - rho_t x_{t-1}) / sqrt(1 - rho_t^2)`` (and ``x_0``) have
+        independent noise of variance r. Returns the whitened phi (..., n, M), y (n, d) and
+        the log-Jacobian ``d * sum_t log(1 / sqrt(1 - rho_t^2))`` of the transformation.
+        """
+        rho, scale = self._ar_coefficients(tt)
+        phi_w = phi.copy()
+        phi_w[..., 1:, :] = (phi[..., 1:, :] - rho[:, None] * phi[..., :-1, :]) * scale[:, None]
+        y_w = yy.copy()
+        y_w[1:] = (yy[1:] - rho[:, None] * yy[:-1]) * scale[:, None]
+        return phi_w, y_w, float(yy.shape[1] * np.log(scale).sum())
+
     def _task_loglik(
         self, task: str, st: BlockStats, obs_dims: list[int], use_dims: Sequence[int] | None
     ) -> NDArray[np.float64]:
@@ -577,7 +624,7 @@ class IntentionModel:
                 mu, chol = self._sub_prior(k, dims)
                 noise = self._noise(k)[list(dims)]
                 ll, _, _ = batched_log_marginal(mu, chol, st.gram, cross, sumsq, noise, st.n)
-                cache[dims][k] = ll
+                cache[dims][k] = ll + st.log_jacobian * len(dims) / st.sumsq.size
         return cache[dims][task]
 
     def _estimate(
@@ -677,6 +724,28 @@ class IntentionModel:
         post = np.exp(ev - logsumexp(ev))
         return Recognition(self.tasks_, post, ev, durs)
 
+    def _recognise_block(self, tt, yy, obs_dims, onset, n_obs, method) -> Recognition:
+        offsets = self.onset_offsets
+        if onset is None or not offsets:
+            return self.recognise_from_stats(
+                self._grid_stats(tt, yy, onset, n_obs), obs_dims, method
+            )
+        # marginalise a small uniform uncertainty on the detected onset (threshold crossings
+        # jitter by a few samples): evidence averaged over the offsets, durations from the
+        # most likely offset of each task
+        recs = []
+        for off in offsets:
+            on = min(max(onset + off, 0.0), float(tt[-1]))
+            recs.append(
+                self.recognise_from_stats(self._grid_stats(tt, yy, on, n_obs), obs_dims, method)
+            )
+        ev = np.stack([r.log_evidence for r in recs])  # (L, K)
+        total = np.array([logsumexp(ev[:, k]) for k in range(ev.shape[1])]) - np.log(len(recs))
+        best = np.argmax(ev, axis=0)
+        durs = {k: recs[int(best[i])].durations[k] for i, k in enumerate(self.tasks_)}
+        post = np.exp(total - logsumexp(total))
+        return Recognition(self.tasks_, post, total, durs)
+
     # ------------------------------------------------------------------ public inference
     def recognise(
         self,
@@ -703,8 +772,7 @@ class IntentionModel:
         recognition : Recognition
         """
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
-        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
-        return self.recognise_from_stats(st, obs_dims, method)
+        return self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
 
     def _predict_task(
         self,
@@ -718,7 +786,23 @@ class IntentionModel:
         pm = self.promps_[task]
         dur = est.duration_mean
         z_obs = phases_from_times(tt, dur, est.onset)
-        post = pm.condition(z_obs, yy, dims=obs_dims, noise=self._noise(task))
+        if self.noise_time_constant is None:
+            post = pm.condition(z_obs, yy, dims=obs_dims, noise=self._noise(task))
+        else:
+            # same block update, on the whitened rows of the correlated-noise model
+            phi_w, y_w, _ = self._whiten(tt, pm.design(np.minimum(z_obs, 1.0)), yy)
+            m = phi_w.shape[1]
+            p = m * pm.n_dims_
+            a, b = np.zeros((p, p)), np.zeros(p)
+            noise = self._noise(task)
+            g, h = phi_w.T @ phi_w, phi_w.T @ y_w
+            for j, k in enumerate(obs_dims):
+                sl = slice(k * m, (k + 1) * m)
+                a[sl, sl] = g / noise[k]
+                b[sl] = h[:, j] / noise[k]
+            mu, cov = posterior_from_stats(pm.weight_mean_, pm.weight_chol_, a, b)
+            post = copy.copy(pm)
+            post.weight_mean_, post.weight_cov_ = mu, cov
         t_end = max(est.onset + dur, tt[-1])
         times = np.linspace(tt[-1], t_end, n_points)
         z = phases_from_times(times, dur, est.onset)
@@ -772,8 +856,7 @@ class IntentionModel:
         prediction : Prediction
         """
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
-        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
-        rec = self.recognise_from_stats(st, obs_dims, method)
+        rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         task = rec.map_task if task is None else task
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
@@ -820,8 +903,7 @@ class IntentionModel:
             ``task == "mixture"``; ``times`` and ``end_time`` are posterior-weighted.
         """
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
-        st = self._grid_stats(tt, yy, onset, int(np.asarray(t).size))
-        rec = self.recognise_from_stats(st, obs_dims, method)
+        rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         parts = [
             self._predict_task(k, tt, yy, obs_dims, rec.durations[k], n_points) for k in self.tasks_

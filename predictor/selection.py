@@ -1,0 +1,175 @@
+"""Hyperparameter selection on the training demonstrations only (nested cross-validation).
+
+:class:`SelectedModel` chooses among candidate :class:`~predictor.recognition.IntentionModel`
+configurations by K-fold cross-validation *inside* the demonstrations it is given: each
+training demonstration is predicted from models fitted on the other folds, after observing
+its first samples under the protocols of interest (fractions of the demonstration and fixed
+time windows). The configuration with the best score is then refitted on all the given
+demonstrations. Used inside a leave-one-out loop, the held-out demonstration never influences
+the choice.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .promp import NotFittedError
+from .recognition import IntentionModel, Prediction, Recognition
+
+__all__ = ["SelectedModel", "cross_validate"]
+
+
+def _resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
+    if len(t) < 2 or t[-1] <= t[0]:
+        return np.repeat(y[-1:], n, axis=0)
+    s = (t - t[0]) / (t[-1] - t[0])
+    u = np.linspace(0, 1, n)
+    return np.stack([np.interp(u, s, y[:, d]) for d in range(y.shape[1])], axis=1)
+
+
+def cross_validate(
+    params: dict,
+    demos: Mapping[str, Sequence[np.ndarray]],
+    times: Mapping[str, Sequence[np.ndarray]],
+    n_folds: int = 5,
+    fractions: Sequence[float] = (0.3,),
+    windows: Sequence[float] = (0.5,),
+    rng: np.random.Generator | None = None,
+) -> tuple[float, float]:
+    """Recognition rate and remainder RMSE of one configuration by K-fold cross-validation.
+
+    Parameters
+    ----------
+    params : dict
+        Keyword arguments of :class:`IntentionModel`.
+    demos, times : mapping of str to sequence of ndarray
+        Demonstrations (each shape (n_i, D)) and time stamps (each shape (n_i,)) per task.
+    n_folds : int
+        Number of folds (demonstrations are assigned to folds per task, round robin after a
+        shuffle).
+    fractions, windows : sequence of float
+        Observed fractions and observed windows (s) at which each held-out demonstration is
+        predicted.
+    rng : numpy.random.Generator, optional
+        Shuffles the fold assignment (default: a generator seeded with 0).
+
+    Returns
+    -------
+    recognition : float
+        Fraction of correct recognitions.
+    rmse : float
+        Mean RMSE of the predicted remainder (units of the data), first 3 dims.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
+    hits, errs = [], []
+    for f in range(n_folds):
+        train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in demos}
+        ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in demos}
+        if any(len(v) < 2 for v in train.values()):
+            continue
+        model = IntentionModel(**params).fit(train, ttrain)
+        for k in demos:
+            for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
+                if g != f:
+                    continue
+                n = len(t)
+                ks = [int(round(p * n)) for p in fractions]
+                ks += [int(np.searchsorted(t - t[0], w, side="right")) for w in windows]
+                for n_obs in ks:
+                    if n_obs >= n - 1:
+                        continue
+                    n_obs = max(n_obs, 2)
+                    pred = model.predict(t[:n_obs], y[:n_obs])
+                    hits.append(pred.task == k)
+                    truth = _resample(t[n_obs - 1 :], y[n_obs - 1 :, :3])
+                    guess = _resample(pred.times, pred.mean[:, :3])
+                    errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
+    return float(np.mean(hits)), float(np.mean(errs))
+
+
+class SelectedModel:
+    """An IntentionModel whose configuration is chosen by cross-validation on its training set.
+
+    Parameters
+    ----------
+    candidates : sequence of dict
+        Candidate keyword arguments of :class:`IntentionModel`.
+    n_folds : int
+        Folds of the inner cross-validation.
+    fractions, windows : sequence of float
+        Protocols scored by the inner cross-validation.
+    rmse_weight : float
+        Score = recognition rate - rmse_weight * RMSE (RMSE in the data's units).
+
+    Attributes
+    ----------
+    scores_ : list of tuple
+        (recognition, rmse, score) of each candidate.
+    best_params_ : dict
+    model_ : IntentionModel
+        The chosen configuration refitted on all the demonstrations.
+    """
+
+    def __init__(
+        self,
+        candidates: Sequence[dict],
+        n_folds: int = 5,
+        fractions: Sequence[float] = (0.3,),
+        windows: Sequence[float] = (0.5,),
+        rmse_weight: float = 1.0,
+    ) -> None:
+        self.candidates = candidates
+        self.n_folds = n_folds
+        self.fractions = fractions
+        self.windows = windows
+        self.rmse_weight = rmse_weight
+
+    def fit(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]],
+    ) -> SelectedModel:
+        """Score every candidate by inner cross-validation, then refit the best one.
+
+        Parameters
+        ----------
+        demos : mapping of str to sequence of array-like, each shape (n_i, D)
+            Demonstrations per task.
+        times : mapping of str to sequence of array-like, each shape (n_i,)
+            Time stamps per demonstration.
+
+        Returns
+        -------
+        self : SelectedModel
+        """
+        if len(self.candidates) == 0:
+            raise ValueError("candidates must hold at least one configuration, got none")
+        demos = {k: [np.asarray(y, float) for y in v] for k, v in demos.items()}
+        times = {k: [np.asarray(t, float) for t in v] for k, v in times.items()}
+        self.scores_ = []
+        for params in self.candidates:
+            rec, rmse = cross_validate(
+                dict(params), demos, times, self.n_folds, self.fractions, self.windows
+            )
+            self.scores_.append((rec, rmse, rec - self.rmse_weight * rmse))
+        best = int(np.argmax([s[2] for s in self.scores_]))
+        self.best_params_ = dict(self.candidates[best])
+        self.model_ = IntentionModel(**self.best_params_).fit(demos, times)
+        return self
+
+    def _check(self) -> IntentionModel:
+        if not hasattr(self, "model_"):
+            raise NotFittedError("this SelectedModel is not fitted yet; call fit first")
+        return self.model_
+
+    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Recognition:
+        """Delegate to :meth:`IntentionModel.recognise` of the chosen model."""
+        return self._check().recognise(t, y, **kwargs)
+
+    def predict(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Prediction:
+        """Delegate to :meth:`IntentionModel.predict` of the chosen model."""
+        return self._check().predict(t, y, **kwargs)

@@ -258,6 +258,65 @@ class ICubArm:
         return tau
 
 
+def move_palm(
+    arm: ICubArm,
+    target: NDArray[np.float64],
+    quat: NDArray[np.float64],
+    iterations: int = 10,
+    damping: float = 1e-3,
+    max_step: float = 0.05,
+) -> NDArray[np.float64]:
+    """Move the palm to a nearby pose with a few damped Gauss-Newton steps (no dynamics).
+
+    Cheap enough for every reset: it is meant for poses a few centimetres from the current
+    one; use :func:`solve_ik` for anything else. The joint angles stay within the limits.
+
+    Parameters
+    ----------
+    arm : ICubArm
+        The arm, whose state is changed (velocities zeroed).
+    target : numpy.ndarray, shape (3,)
+        Palm position (m).
+    quat : numpy.ndarray, shape (4,)
+        Palm orientation (w, x, y, z).
+    iterations : int
+        Number of steps.
+    damping : float
+        Damping of the least-squares steps.
+    max_step : float
+        Largest joint change per step (rad).
+
+    Returns
+    -------
+    numpy.ndarray, shape (7,)
+        The new joint angles (rad).
+    """
+    q = arm.qpos
+    for it in range(iterations):
+        jacp, jacr = arm.jacobian()
+        ep = target - arm.palm_pos
+        er = quat_error(quat, arm.palm_quat)
+        free = np.ones(7)
+        for _ in range(2):  # drop the joints that the step would push through a limit
+            jp, jr = jacp * free, jacr * free
+            jpinv = jp.T @ np.linalg.inv(jp @ jp.T + damping**2 * np.eye(3))
+            dq = jpinv @ ep
+            if it < iterations // 2:
+                # Position first, orientation in the null space of the position task.
+                null = (np.eye(7) - jpinv @ jp) * free
+                dq = dq + null @ _dls(jr @ null, er - jr @ dq, 0.05)
+            out = ((q + dq < arm.lower) & (dq < 0)) | ((q + dq > arm.upper) & (dq > 0))
+            if not out.any():
+                break
+            free = free * ~out
+        biggest = float(np.max(np.abs(dq)))
+        if biggest > max_step:
+            dq = dq * (max_step / biggest)
+        q = np.clip(q + dq, arm.lower, arm.upper)
+        arm.set_joint_state(q)
+    return q
+
+
 def _dls(jac: NDArray[np.float64], err: NDArray[np.float64], damping: float) -> NDArray:
     """Damped least-squares step ``J^T (J J^T + damping^2 I)^-1 err``."""
     jjt = jac @ jac.T

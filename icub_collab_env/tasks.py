@@ -48,6 +48,8 @@ class TaskSpec:
         Goal hand orientation (w, x, y, z) per target.
     styles : tuple of str
         Person styles drawn by the human.
+    start_std : tuple of float
+        Per-axis std (m) of the recorded start points.
     use_orientation : bool
         Whether orientation is observed, commanded and needed for success.
     """
@@ -60,6 +62,7 @@ class TaskSpec:
     start_point: tuple[float, float, float]
     goal_quats: tuple[tuple[float, ...], ...]
     styles: tuple[str, ...]
+    start_std: tuple[float, float, float] = (0.010, 0.006, 0.006)
     use_orientation: bool = False
 
     def target_index(self, target: int | str) -> int:
@@ -107,6 +110,7 @@ TASKS: dict[str, TaskSpec] = {
         start_point=(-0.264, -0.096, 0.051),
         goal_quats=(_FIXED, _FIXED, _FIXED),
         styles=("fast", "steady", "careful", "slow"),
+        start_std=(0.0099, 0.0055, 0.0055),
     ),
     "FLT": TaskSpec(
         name="FLT",
@@ -117,6 +121,7 @@ TASKS: dict[str, TaskSpec] = {
         start_point=(-0.266, -0.037, 0.041),
         goal_quats=(_FIXED, _FIXED, _FIXED),
         styles=("brisk",),
+        start_std=(0.0109, 0.0063, 0.0067),
     ),
     # The 2017 real-robot sorting: two bins, front and left, each with its own drop gesture.
     # The bins sit below the FLT front and left targets; the drop gestures tip the palm by 40
@@ -135,6 +140,7 @@ TASKS: dict[str, TaskSpec] = {
             tuple(_rotated(FIXED_QUAT, (0.0, 1.0, 0.0), -40.0)),
         ),
         styles=("brisk", "steady", "careful"),
+        start_std=(0.0109, 0.0063, 0.0067),
         use_orientation=True,
     ),
 }

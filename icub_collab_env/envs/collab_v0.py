@@ -20,6 +20,7 @@ from icub_collab_env.robot import (
     CartesianController,
     CompliantFollower,
     ICubArm,
+    move_palm,
     quat_angle,
     solve_ik,
 )
@@ -140,8 +141,11 @@ class ICubCollabEnv(gym.Env):
 
     ## Starting State
 
-    The arm starts at the joint angles that put the palm at the task's mean recorded start point
-    with the 2017 orientation, plus uniform noise of `reset_noise_scale` rad per joint, at rest.
+    The arm starts at rest with the palm at a start point drawn around the task's mean recorded
+    start point with the recorded per-axis spread (std about 1.0, 0.6, 0.6 cm in x, y, z) in the
+    2017 orientation: the joint angles that reach the mean start point, plus uniform noise of
+    `reset_noise_scale` rad per joint (which varies the elbow posture), then moved to the drawn
+    start point.
     The target is drawn uniformly. `dt = 0.01` s (100 Hz control, `frame_skip` physics substeps
     of 2 ms, implicit-fast integrator).
 
@@ -363,6 +367,9 @@ class ICubCollabEnv(gym.Env):
         noise = rng.uniform(-self.reset_noise_scale, self.reset_noise_scale, 7)
         q0 = np.clip(self.start_qpos + noise, self.arm.lower, self.arm.upper)
         self.arm.set_joint_state(q0)
+        # Start point scattered like the recorded ones, hand in the 2017 orientation.
+        start = np.array(spec.start_point) + rng.normal(0.0, 1.0, 3) * np.array(spec.start_std)
+        move_palm(self.arm, start, FIXED_QUAT)
         self._goal = np.array(spec.goals[self._target])
         self._goal_quat = np.array(spec.goal_quats[self._target])
         styles = (opts["style"],) if opts["style"] else spec.styles

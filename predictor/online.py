@@ -105,6 +105,7 @@ class IntentionPredictor:
         self._times: list[float] = []
         self._samples: list[NDArray[np.float64]] = []
         self._decision = UNDECIDED
+        self._log_jac = 0.0
 
     def add(self, t: float, y: ArrayLike) -> None:
         """Add one sample to the sufficient statistics (no recognition).
@@ -137,11 +138,21 @@ class IntentionPredictor:
         if self.model.relative_to_start:
             yr[self._onset_cols] -= self._y0[self._onset_cols]
         on = tr if self._onset is None else self._onset
-        phi = self._basis(max(tr - on, 0.0) / self.model.grid_)  # (J, M)
+        phi = self._basis(np.minimum(max(tr - on, 0.0) / self.model.grid_, 1.0))  # (J, M)
+        phi_w, y_w = phi, yr
+        tau = self.model.noise_time_constant
+        if tau is not None and self._n > 0:
+            # Ornstein-Uhlenbeck noise: whiten against the previous row (see IntentionModel)
+            rho = np.exp(-(tr - self._prev_t) / tau)
+            scale = 1.0 / np.sqrt(1.0 - rho * rho)
+            phi_w = (phi - rho * self._prev_phi) * scale
+            y_w = (yr - rho * self._prev_y) * scale
+            self._log_jac += yr.size * np.log(scale)
+        self._prev_t, self._prev_phi, self._prev_y = tr, phi, yr
         # rank-one updates of the sufficient statistics for every candidate duration
-        self._gram += phi[:, :, None] * phi[:, None, :]
-        self._cross += phi[:, :, None] * yr[None, None, :]
-        self._sumsq += yr * yr
+        self._gram += phi_w[:, :, None] * phi_w[:, None, :]
+        self._cross += phi_w[:, :, None] * y_w[None, None, :]
+        self._sumsq += y_w * y_w
         self._n += 1
         self._y_last = yr
 
@@ -159,6 +170,7 @@ class IntentionPredictor:
             self._first_rel(),
             self._y_last,
             self._n,
+            self._log_jac,
         )
 
     def _first_rel(self) -> NDArray[np.float64]:

@@ -1,5 +1,7 @@
 """Online IntentionPredictor: incremental statistics equal the batch ones (issue 4, item 8)."""
 
+import copy
+
 import numpy as np
 import pytest
 from synthetic_reaches import GOALS, dataset, reach
@@ -15,8 +17,13 @@ def model():
     return IntentionModel(n_basis=10, noise=1e-6).fit(demos, times)
 
 
-@pytest.mark.parametrize("method", ["bayes", "ml", "distance", "model", "mean"])
+@pytest.mark.parametrize("method", ["bayes", "ml", "distance", "model", "mean", "bayes-ar"])
 def test_incremental_equals_batch(model, method):
+    if method == "bayes-ar":
+        # correlated (Ornstein-Uhlenbeck) noise: whitened rows, updated incrementally too
+        model = copy.copy(model)
+        model.noise_time_constant = 0.05
+        method = "bayes"
     rng = np.random.default_rng(1)
     t, y = reach(GOALS["c"], 0.9, onset=0.2, rng=rng)
     t = t + 3.0  # absolute time stamps

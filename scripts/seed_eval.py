@@ -28,29 +28,34 @@ from tqdm import tqdm
 from predictor.baseline import Baseline2017
 from predictor.io import load_dataset
 from predictor.recognition import IntentionModel
+from predictor.selection import SelectedModel
 
-#: The project's best configuration (fixed a priori, see docs/predictor.md).
-BEST = dict(
-    n_basis=12,
-    noise=1e-5,
-    duration_method="bayes",
-    onset_threshold=0.005,
-    onset_prior=True,
-    relative_to_start=True,
+#: Candidate configurations of the project's best method. The choice between them is made
+#: inside every leave-one-out fold by 3-fold cross-validation on the training demonstrations
+#: only (predictor.selection.SelectedModel): the onset-aligned phase with the joint
+#: onset/duration prior, or the phase from the start of the recording.
+BEST_CANDIDATES = (
+    dict(n_basis=12, noise=1e-5, onset_threshold=0.005, onset_prior=True, relative_to_start=True),
+    dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=True),
 )
 #: The 2017 framework (phase from the start of the recording) with the named estimators.
 PAPER = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
-METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "best")
+METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "best")
+
+
+CHOSEN: dict[str, list[str]] = {}
 
 
 def make_model(method: str):
     if method == "2017":
         return Baseline2017(n_basis=5, noise=1e-5)
     if method == "best":
-        return IntentionModel(**BEST)
+        return SelectedModel(BEST_CANDIDATES, n_folds=3, fractions=(0.3,), windows=(0.5,))
+    if method == "onset":
+        return IntentionModel(**BEST_CANDIDATES[0])
     if method in ("mean", "ml", "distance", "model", "bayes"):
         return IntentionModel(duration_method=method, **PAPER)
     raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")
@@ -97,6 +102,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
         rng = np.random.default_rng(0)
         items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
     acc = {}
+    chosen = CHOSEN
     for task, i in tqdm(items, desc=f"{name} leave-one-out", unit="test"):
         train = {
             k: [r.position for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks
@@ -105,6 +111,10 @@ def evaluate(name, data, methods, observed, windows, limit=None):
         rec = data[task][i]
         for method in methods:
             model = make_model(method).fit(train, times)
+            if method == "best":
+                chosen.setdefault(name, []).append(
+                    "onset" if model.best_params_["onset_threshold"] is not None else "start"
+                )
             for proto, value in protocols(observed, windows):
                 n_obs = n_observed(rec, proto, value)
                 if n_obs is None:
@@ -171,6 +181,11 @@ def main(argv=None):
             f"{r['n_tests']:4d} "
             f"{r['recognition_pct']:6.1f} {r['rmse_mm']:6.1f} {r['rmse_median_mm']:6.1f} "
             f"{r['endpoint_mm']:6.1f} {r['duration_err_pct']:6.1f} {r['ms_per_prediction']:6.2f}"
+        )
+    for name, picks in CHOSEN.items():
+        print(
+            f"best on {name}: phase model chosen per fold "
+            f"{ {p: picks.count(p) for p in sorted(set(picks))} }"
         )
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

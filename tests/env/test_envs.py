@@ -353,3 +353,23 @@ def test_record_video(tmp_path):
         venv.step(np.zeros(3, dtype=np.float32))
     venv.close()
     assert list(tmp_path.glob("*.mp4"))
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_actions_ignored_while_guided(env_id):
+    e1, e2 = make(env_id), make(env_id)
+    _, info = e1.reset(seed=9, options={"release_fraction": 0.5})
+    e2.reset(seed=9, options={"release_fraction": 0.5})
+    n = e1.action_space.shape
+    while True:
+        o1, _, _, _, i1 = e1.step(np.ones(n, dtype=np.float32))
+        o2, _, _, _, _ = e2.step(-np.ones(n, dtype=np.float32))
+        if i1["phase"] != "guided":
+            break
+        assert np.array_equal(o1, o2)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_no_constant_observation_elements(env_id):
+    obs, _, _ = rollout(make(env_id), seed=2, n=400, options={"release_fraction": 0.3})
+    assert np.all(obs.std(axis=0) > 0)

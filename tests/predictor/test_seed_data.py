@@ -1,0 +1,59 @@
+"""Checks on the recorded 2017 demonstrations (skipped when ../shared/seed-data is absent).
+
+Regression tests for issue 4: leave-one-out recognition and prediction on real human
+reaching movements.
+"""
+
+import numpy as np
+import pytest
+
+from predictor.baseline import Baseline2017
+from predictor.io import load_dataset
+from predictor.recognition import IntentionModel
+
+pytestmark = pytest.mark.seed_data
+
+START = dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False)
+ONSET = dict(n_basis=12, noise=1e-5)
+
+
+def leave_one_out(data, make, n_obs_fn, every=1):
+    tasks = list(data)
+    hits, errs = [], []
+    for task in tasks:
+        for i in range(0, len(data[task]), every):
+            train = {
+                k: [r.position for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks
+            }
+            times = {
+                k: [r.time for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks
+            }
+            rec = data[task][i]
+            n = n_obs_fn(rec)
+            pred = make().fit(train, times).predict(rec.time[:n], rec.position[:n])
+            hits.append(pred.task == task)
+            errs.append(np.linalg.norm(pred.goal_mean[:3] - rec.position[-1]))
+    return float(np.mean(hits)), float(np.mean(errs))
+
+
+def window(seconds):
+    return lambda r: int(np.searchsorted(r.time - r.time[0], seconds, side="right"))
+
+
+def test_flt_window_recognition_beats_2017(seed_data):
+    data = load_dataset(seed_data / "FLT")
+    rec, goal_err = leave_one_out(data, lambda: IntentionModel(**START), window(0.5), every=4)
+    assert rec == 1.0
+    assert goal_err < 0.02  # predicted end point within 2 cm on average
+    rec30, _ = leave_one_out(
+        data, lambda: IntentionModel(**START), lambda r: int(0.3 * len(r.time)), every=4
+    )
+    base30, _ = leave_one_out(data, Baseline2017, lambda r: int(0.3 * len(r.time)), every=4)
+    assert rec30 > base30
+
+
+@pytest.mark.slow
+def test_heights_full_leave_one_out(seed_data):
+    data = load_dataset(seed_data / "heights")
+    rec, _ = leave_one_out(data, lambda: IntentionModel(**ONSET), window(0.5))
+    assert rec >= 0.75

@@ -52,7 +52,6 @@ def test_flt_window_recognition_beats_2017(seed_data):
     assert rec30 > base30
 
 
-@pytest.mark.slow
 def test_heights_full_leave_one_out(seed_data):
     data = load_dataset(seed_data / "heights")
     rec, _ = leave_one_out(data, lambda: IntentionModel(**ONSET), window(0.5))

@@ -34,6 +34,8 @@ class PersonStyle:
         The movement duration scales as ``(distance / reference_m) ** distance_exponent``.
     reference_m : float
         Distance (m) at which the median duration is ``movement_s``.
+    log_std : float, optional
+        Std of the log duration; ``ScriptedHuman.duration_log_std`` when None.
     """
 
     name: str
@@ -41,6 +43,7 @@ class PersonStyle:
     dwell_s: tuple[float, float]
     distance_exponent: float = 0.0
     reference_m: float = 0.15
+    log_std: float | None = None
 
 
 #: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
@@ -50,7 +53,7 @@ STYLES: dict[str, PersonStyle] = {
     "fast": PersonStyle("fast", 0.55, (0.02, 0.12)),
     "steady": PersonStyle("steady", 1.0, (0.05, 0.2)),
     "careful": PersonStyle("careful", 1.35, (0.03, 0.15)),
-    "slow": PersonStyle("slow", 2.2, (0.05, 0.25)),
+    "slow": PersonStyle("slow", 2.2, (0.05, 0.25), log_std=0.22),
     "brisk": PersonStyle("brisk", 0.7, (0.0, 0.08), distance_exponent=0.5),
 }
 
@@ -226,10 +229,9 @@ class ScriptedHuman:
         style = STYLES[styles[int(rng.integers(len(styles)))]]
         dwell = float(rng.uniform(*style.dwell_s))
         nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
+        log_std = self.duration_log_std if style.log_std is None else style.log_std
         median = style.movement_s * (nominal / style.reference_m) ** style.distance_exponent
-        duration = float(
-            np.clip(median * np.exp(rng.normal(0.0, self.duration_log_std)), 0.35, 3.6)
-        )
+        duration = float(np.clip(median * np.exp(rng.normal(0.0, log_std)), 0.35, 3.6))
         stop = (
             np.asarray(nominal_stop, dtype=float)
             + rng.normal(0.0, self.stop_offset_std, 3)

@@ -100,29 +100,51 @@ class ICubCollabEnv(gym.Env):
     | 7-13 | joint velocities | -30 | 30 | same joints | rad/s |
     | 14-16 | palm position | (-0.65, -0.75, -0.45) | (0.25, 0.25, 0.65) | `l_hand_dh_frame` | m |
     | 17-19 | palm linear velocity | -5 | 5 | `l_hand_dh_frame` | m/s |
-    | 20-22 | wrist force | -200 | 200 | sensor `wrist_force` | N |
-    | 23-25 | wrist torque | -20 | 20 | sensor `wrist_torque` | N m |
+    | 20-22 | wrist force (hand frame) | -200 | 200 | sensor `wrist_force` | N |
+    | 23-25 | wrist torque (hand frame) | -20 | 20 | sensor `wrist_torque` | N m |
     | 26 | contact flag (skin contact of the person) | 0 | 1 | | |
     | 27 | time since the start (saturates at 60 s) | 0 | 60 | | s |
     | 28-30 | palm position relative to the start sphere | -1 | 1 | site `start_sphere` | m |
     | 31-34 | palm quaternion w x y z (`sorting` only) | -1 | 1 | `l_hand_dh_frame` | |
 
     Excluded: the intended target, the person's plan and the release time (the agent must infer
-    the target from the guided part of the movement).
+    the target from the guided part of the movement). The wrist wrench is what a sensor between
+    forearm and hand measures: the person's wrench while held, plus the hand's weight (2.4 N)
+    and inertia.
+
+    `info` (ground truth, never observed): `target_index`, `target_name`, `target_position`
+    (the goal point), `target_sphere`, `target_quat`, `stop_point` (this person's stopping
+    point), `release_time`, `release_fraction`, `movement_end_time`, `style`, `phase`
+    (`"guided"` or `"autonomous"`), `contact`, `human_wrench` (force and torque the person
+    applied in the step), `action_ignored`, `goal_distance`, `orientation_error` (rad, to
+    `target_quat`), `is_success`, `time`, and the reward terms.
 
     ## Human Force
 
     A scripted person (`icub_collab_env.human.ScriptedHuman`, seeded from `np_random`) grasps
     the hand at the start (contact flag 1) and pulls the palm with a spring-damper (400 N/m,
-    25 N s/m, saturated at 30 N) toward a desired point that waits for an initial dwell, then
-    follows a minimum-jerk profile on a curved path (a half-sine lateral bump of 3-20 % of the
-    distance) to a person-specific stopping point (the target's recorded mean end point plus
-    0.6 cm and 0.5 cm per-axis Gaussian person and episode offsets), with a 8-12 Hz tremor below
-    0.7 mm. It also turns the hand toward the goal orientation (1 N m/rad, saturated at 1 N m).
-    Person styles: `fast` 0.55 s, `steady` 1.0 s, `careful` 1.35 s, `slow` 2.2 s movements
-    (`heights`), `brisk` 0.65 s (`FLT`), times a log-normal factor (std 0.15). The person lets
-    go at a fraction of the movement drawn from `release_range` (default 20-60 %), or as given
-    in `reset(options=...)`; afterwards the force is zero and the contact flag drops.
+    25 N s/m, saturated at 30 N) toward a desired point. The point waits for an initial dwell,
+    then follows a minimum-jerk profile on a curved path (a half-sine lateral bump of 2-15 % of
+    the distance, in a random direction) to a person-specific stopping point: the target's
+    recorded mean end point plus Gaussian person and episode offsets (0.6 cm and 0.5 cm per
+    axis), with an 8-12 Hz tremor of at most 0.5 mm per axis. The person also turns the hand
+    toward the goal orientation (1 N m/rad, saturated at 1 N m): the 2017 fixed orientation, or
+    the drop gesture in `sorting`.
+
+    | style | tasks | median movement (s) | planned dwell (s) |
+    |-------|-------|---------------------|-------------------|
+    | `fast` | heights | 0.55 | 0.02-0.12 |
+    | `steady` | heights, sorting | 1.0 | 0.05-0.2 |
+    | `careful` | heights, sorting | 1.35 | 0.03-0.15 |
+    | `slow` | heights | 2.2 | 0.05-0.25 |
+    | `brisk` | FLT, sorting | 0.7 (distance / 15 cm)^0.5 | 0-0.08 |
+
+    Each episode draws a style uniformly from the task's styles and multiplies the duration by a
+    log-normal factor (log std 0.15; 0.22 for `slow`). The person lets go at a fraction of the
+    movement drawn uniformly from `release_range` (default 20-60 %), or as given in
+    `reset(options=...)`;
+    afterwards the force is zero and the contact flag drops. `human_kwargs` overrides the
+    `ScriptedHuman` parameters (stiffness, damping, saturation, offsets, bump, tremor).
 
     ## Rewards
 

@@ -177,6 +177,28 @@ class OnsetDurationPrior:
         c = ((sd[0] ** 2, corr * sd[0] * sd[1]), (corr * sd[0] * sd[1], sd[1] ** 2))
         return cls((float(mean[0]), float(mean[1])), c)
 
+    def onset_log_likelihood(self, onset: float | None, t_last: float) -> float:
+        """Log density of an observed onset, or log P(onset > t_last) before the onset.
+
+        Parameters
+        ----------
+        onset : float or None
+            Observed onset (s), None if the movement has not started by ``t_last``.
+        t_last : float
+            Time of the last observed sample (s).
+
+        Returns
+        -------
+        ll : float
+        """
+        from scipy.stats import norm
+
+        m0, sd = self.mean[0], float(np.sqrt(self.cov[0][0]))
+        if onset is None:
+            return float(norm.logsf(np.log(max(t_last, 1e-3)), m0, sd))
+        lo = np.log(max(onset, 1e-3))
+        return float(norm.logpdf(lo, m0, sd) - lo)
+
     def conditional(self, onset: float | None) -> LogNormalPrior:
         """Log-normal prior of T given the onset (the marginal when ``onset`` is None)."""
         (m0, m1), ((c00, c01), (_, c11)) = self.mean, self.cov

@@ -322,6 +322,10 @@ class IntentionModel:
         noise, ``corr(eps_t, eps_s) = exp(-|t - s| / tau)``: at 100 Hz successive residuals
         are strongly correlated and white noise makes the likelihood far too confident. The
         likelihood and the conditioning use the exactly whitened rows. None is white noise.
+    onset_evidence : bool
+        Include the likelihood of the observed wait under each task's onset distribution
+        (or, before the onset, the probability that it has not happened yet) in the task
+        evidence.
 
     Attributes
     ----------
@@ -364,6 +368,7 @@ class IntentionModel:
         relative_to_start: bool = True,
         onset_offsets: Sequence[float] | None = None,
         noise_time_constant: float | None = None,
+        onset_evidence: bool = False,
     ) -> None:
         self.n_basis = n_basis
         self.width = width
@@ -383,6 +388,7 @@ class IntentionModel:
         self.relative_to_start = relative_to_start
         self.onset_offsets = onset_offsets
         self.noise_time_constant = noise_time_constant
+        self.onset_evidence = onset_evidence
 
     # ------------------------------------------------------------------ learning
     def _onset_dims(self, n_dims: int) -> list[int]:
@@ -642,7 +648,10 @@ class IntentionModel:
         ll_rec = self._task_loglik(task, st, obs_dims, rec_dims)
         ll_dur = ll_rec if dur_dims == rec_dims else self._task_loglik(task, st, obs_dims, dur_dims)
         prior = self.duration_priors_[task]
+        onset_ll = 0.0
         if isinstance(prior, OnsetDurationPrior):
+            if self.onset_evidence:
+                onset_ll = prior.onset_log_likelihood(onset, st.t_last)
             prior = prior.conditional(on)
         # geometric grid: the cell width is proportional to T
         logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
@@ -659,7 +668,7 @@ class IntentionModel:
             else:
                 evidence = float(logsumexp(ll_rec + lp))
             point = t_mean if self.point_estimate == "mean" else t_map
-            return DurationEstimate(method, t_map, point, on, grid, lp), evidence
+            return DurationEstimate(method, t_map, point, on, grid, lp), evidence + onset_ll
         if method == "mean":
             dur = float(np.mean(self.promps_[task].durations_))
             crit = -np.abs(np.log(grid) - np.log(dur))
@@ -692,7 +701,7 @@ class IntentionModel:
             crit = -np.abs(np.log(grid) - np.log(dur))
         j = int(np.argmax(crit))
         # likelihood at the chosen duration (nearest grid point)
-        evidence = float(ll_rec[j])
+        evidence = float(ll_rec[j]) + onset_ll
         return DurationEstimate(method, dur, dur, on, grid, crit), evidence
 
     def recognise_from_stats(

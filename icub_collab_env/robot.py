@@ -363,7 +363,7 @@ class CartesianController:
         damping: float = 0.02,
         kp: float = 400.0,
         kd: float = 40.0,
-        limit_margin: float = 0.15,
+        limit_margin: float = 0.08,
         velocity_limits: NDArray[np.float64] = VELOCITY_LIMITS,
     ):
         self.arm = arm

@@ -50,3 +50,14 @@ def test_simulated_statistics_within_recorded_ranges(seed_data, task):
         assert np.linalg.norm(ends.mean(0) - rec_ends.mean(0)) < 0.015, cls
     styles = {d["style"] for d in demos}
     assert len(styles) >= (3 if task == "heights" else 1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "env_id", ["icub_collab_env/Heights-v0", "icub_collab_env/FLT-v0", "icub_collab_env/Sorting-v0"]
+)
+def test_full_demos_end_within_3cm_many_episodes(env_id):
+    demos = F.simulate_demos(env_id, n_per_target=40, seed=1000)
+    errs = np.array([np.linalg.norm(d["hand"][-1] - d["stop_point"]) for d in demos])
+    assert len(errs) >= 80
+    assert np.mean(errs < 0.03) >= 0.95

@@ -104,7 +104,7 @@ def simulate_demos(
     """
     env = gym.make(env_id)
     u = env.unwrapped
-    n_targets = len(u.spec_task.target_names)
+    n_targets = len(u.task_spec.target_names)
     jobs = [(t, k) for t in range(n_targets) for k in range(n_per_target)]
     if progress:
         from tqdm import tqdm

@@ -370,6 +370,12 @@ def _cache_key(options: BuildOptions) -> str:
     h.update(repr(options).encode())
     h.update(Path(__file__).read_bytes())
     h.update(mujoco.__version__.encode())
+    try:
+        from importlib.metadata import version
+
+        h.update(version("icub-models").encode())
+    except Exception:  # not installed as a distribution: the URDF bytes still enter the key
+        pass
     return h.hexdigest()[:20]
 
 
@@ -389,7 +395,12 @@ def load_model(options: BuildOptions | None = None, use_cache: bool = True) -> m
         The compiled model.
     """
     options = options or BuildOptions()
-    path = cache_dir() / f"{options.robot}_{_cache_key(options)}.mjb" if use_cache else None
+    path = None
+    if use_cache:
+        try:
+            path = cache_dir() / f"{options.robot}_{_cache_key(options)}.mjb"
+        except OSError:  # no writable cache directory
+            path = None
     if path is not None and path.is_file():
         try:
             return mujoco.MjModel.from_binary_path(str(path))
@@ -399,8 +410,11 @@ def load_model(options: BuildOptions | None = None, use_cache: bool = True) -> m
     check_model(model)
     if path is not None:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        mujoco.mj_saveModel(model, str(tmp), None)
-        os.replace(tmp, path)
+        try:
+            mujoco.mj_saveModel(model, str(tmp), None)
+            os.replace(tmp, path)  # atomic: concurrent builders never see a partial file
+        except OSError:  # read-only cache: keep working without it
+            tmp.unlink(missing_ok=True)
     return model
 
 

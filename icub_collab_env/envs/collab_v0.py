@@ -252,7 +252,7 @@ class ICubCollabEnv(gym.Env):
                 f"release_range must satisfy 0 <= low <= high <= 1, got {release_range}"
             )
         self.task = task
-        self.spec_task = TASKS[task]
+        self.task_spec = TASKS[task]
         self.render_mode = render_mode
         self.frame_skip = int(frame_skip)
         self.max_hand_speed = float(max_hand_speed)
@@ -267,7 +267,7 @@ class ICubCollabEnv(gym.Env):
         self.human_kwargs = dict(human_kwargs or {})
         self.width, self.height, self.camera_name = int(width), int(height), camera_name
 
-        self.model = load_model(_build_options(self.spec_task))
+        self.model = load_model(_build_options(self.task_spec))
         self.model.opt.timestep = 0.01 / self.frame_skip
         self.data = mujoco.MjData(self.model)
         self.arm = ICubArm(self.model, self.data)
@@ -276,8 +276,8 @@ class ICubCollabEnv(gym.Env):
         self.start_qpos = np.array(_start_qpos(task))
         self.follower = CompliantFollower(self.arm, posture=self.start_qpos)
         self.human = ScriptedHuman(**self.human_kwargs)
-        self._start_sphere = np.array(self.spec_task.start_sphere)
-        self._use_ori = self.spec_task.use_orientation
+        self._start_sphere = np.array(self.task_spec.start_sphere)
+        self._use_ori = self.task_spec.use_orientation
 
         n_act = 6 if self._use_ori else 3
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
@@ -340,7 +340,7 @@ class ICubCollabEnv(gym.Env):
             )
         out: dict[str, Any] = {}
         if options.get("target") is not None:
-            out["target"] = self.spec_task.target_index(options["target"])
+            out["target"] = self.task_spec.target_index(options["target"])
         frac = options.get("release_fraction")
         if frac is not None:
             frac = float(frac)
@@ -382,7 +382,7 @@ class ICubCollabEnv(gym.Env):
         super().reset(seed=seed)
         opts = self._parse_options(options)
         rng = self.np_random
-        spec = self.spec_task
+        spec = self.task_spec
         n = len(spec.target_names)
         self._target = opts["target"] if "target" in opts else int(rng.integers(n))
         mujoco.mj_resetData(self.model, self.data)
@@ -546,7 +546,7 @@ class ICubCollabEnv(gym.Env):
         success = dist <= self.success_radius
         if self._use_ori:
             success = success and ori <= np.deg2rad(self.success_angle_deg)
-        spec = self.spec_task
+        spec = self.task_spec
         return {
             "target_index": self._target,
             "target_name": spec.target_names[self._target],

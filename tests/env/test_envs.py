@@ -83,7 +83,7 @@ def test_initial_states_and_plans_vary_across_seeds(env_id):
         releases.add(info["release_time"])
     obs = np.array(obs)
     assert np.all(obs[:, :7].std(axis=0) > 0)
-    assert len(targets) == len(env.unwrapped.spec_task.target_names)
+    assert len(targets) == len(env.unwrapped.task_spec.target_names)
     assert len(releases) == 12
 
 
@@ -323,7 +323,7 @@ def test_observation_table_matches_layout():
     for env_id in ENV_IDS:
         env = make(env_id).unwrapped
         n = env.observation_space.shape[0]
-        assert n == (35 if env.spec_task.use_orientation else 31)
+        assert n == (35 if env.task_spec.use_orientation else 31)
 
 
 def test_works_with_render_collection():

@@ -84,3 +84,13 @@ def test_build_without_cache_matches(arm):
     fresh = M.load_model(use_cache=False)
     assert fresh.nbody == arm.model.nbody
     np.testing.assert_allclose(fresh.body_mass, arm.model.body_mass)
+
+
+def test_cache_dir_env_override(tmp_path, monkeypatch):
+    monkeypatch.setenv("ICUB_COLLAB_CACHE", str(tmp_path))
+    model = M.load_model()
+    files = list(tmp_path.glob("iCubErzelli02_*.mjb"))
+    assert len(files) == 1 and model.njnt == 7
+    # A corrupt cache file is rebuilt, not fatal.
+    files[0].write_bytes(b"garbage")
+    assert M.load_model().njnt == 7

@@ -348,8 +348,8 @@ def build_spec(options: BuildOptions) -> mujoco.MjSpec:
 
 
 #: Default camera: in front of the robot and to its left, looking at the workspace.
-CAMERA_POS = (-0.75, -0.55, 0.38)
-CAMERA_TARGET = (-0.22, -0.08, 0.12)
+CAMERA_POS = (-0.6, -0.8, 0.42)
+CAMERA_TARGET = (-0.25, -0.1, 0.12)
 
 
 def _look_at(pos: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:

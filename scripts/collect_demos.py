@@ -1,0 +1,117 @@
+#!/usr/bin/env python
+"""Collect full guided demonstrations (the person never lets go) from an icub_collab_env env.
+
+Writes, in the 2017 ``record<k>.txt`` 13-column layout that ``predictor.io.load_dataset``
+reads (one sub-folder per target):
+
+- ``<out>/<target>/record<k>.txt``: time; hand position in the haptic device frame; the wrist
+  wrench the robot senses (sensor ``wrist_force``/``wrist_torque``, what the agent observes);
+  hand position in the iCub root frame;
+- ``<out>/demos.npz``: every demonstration's full state (``time_<i>``, ``hand_<i>``,
+  ``quat_<i>``, ``wrench_<i>``, ``human_wrench_<i>``, ``qpos_<i>``, ``qvel_<i>``);
+- ``<out>/index.csv``: i, target, k, style, seed, samples;
+- ``<out>/run.json``: the command's arguments, env id and seed.
+
+The episodes are run by ``icub_collab_env.faithfulness.simulate_demos`` (the recorder that
+``scripts/record_demos.py`` uses): episode i uses seed ``seed + i``, targets in turn.
+
+Example::
+
+    python scripts/collect_demos.py --env icub_collab_env/Heights-v0 --per-task 20 --seed 0 \
+        --out results/demos/heights
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+
+import icub_collab_env
+from icub_collab_env.faithfulness import simulate_demos
+from icub_collab_env.records import write_record
+
+#: Short names accepted for --env.
+ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.ENV_IDS}
+
+
+def resolve_env(name: str) -> str:
+    """Env id from an id or a short task name (``heights``, ``flt``, ``sorting``)."""
+    ids = [e for e, _, _ in icub_collab_env.ENV_IDS]
+    if name in ids:
+        return name
+    if name.lower() in ALIASES:
+        return ALIASES[name.lower()]
+    raise ValueError(f"unknown env {name!r}; expected one of {ids} or {sorted(ALIASES)}")
+
+
+def collect(env_id: str, per_task: int, seed: int, out: Path, progress: bool = True) -> dict:
+    """Record the demonstrations and return a summary (also written to ``run.json``)."""
+    if per_task < 2:
+        raise ValueError(
+            f"per_task must be >= 2 (a ProMP needs two demonstrations), got {per_task}"
+        )
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    demos = simulate_demos(env_id, per_task, seed=seed, progress=progress)
+    counts: dict[str, int] = {}
+    rows, arrays = [], {}
+    for i, d in enumerate(demos):
+        name = d["target_name"]
+        k = counts[name] = counts.get(name, 0) + 1
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_record(folder / f"record{k}.txt", d["time"], d["hand"], d["wrench"])
+        rows.append([i, name, k, d["style"], d["seed"], len(d["time"])])
+        for key in ("time", "hand", "quat", "wrench", "human_wrench", "qpos", "qvel"):
+            arrays[f"{key}_{i}"] = d[key]
+        arrays[f"target_index_{i}"] = np.array(d["target_index"])
+    np.savez_compressed(out / "demos.npz", **arrays)
+    with open(out / "index.csv", "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["i", "target", "k", "style", "seed", "samples"])
+        writer.writerows(rows)
+    summary = {
+        "script": "collect_demos.py",
+        "env": env_id,
+        "per_task": per_task,
+        "seed": seed,
+        "targets": counts,
+        "n_demos": len(demos),
+        "wall_s": round(time.perf_counter() - t0, 2),
+        "argv": sys.argv,
+    }
+    (out / "run.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--env", default="icub_collab_env/Heights-v0", help="env id or task name")
+    ap.add_argument("--per-task", type=int, default=20, help="demonstrations per target")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the first demonstration")
+    ap.add_argument("--out", required=True, type=Path, help="output folder")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    try:
+        env_id = resolve_env(args.env)
+        summary = collect(env_id, args.per_task, args.seed, args.out, not args.no_progress)
+    except ValueError as exc:
+        ap.error(str(exc))
+    print(f"{summary['n_demos']} demonstrations of {env_id} in {args.out} ({summary['wall_s']} s)")
+    return summary
+
+
+if __name__ == "__main__":
+    main()

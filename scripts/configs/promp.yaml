@@ -1,0 +1,34 @@
+# ProMP agent configuration, keyed by env id (rl-baselines3-zoo style).
+# `model`: keyword arguments of predictor.recognition.IntentionModel (fit_promps.py).
+# `features`: observed quantities the model is fitted on and the agent feeds, in order.
+# `agent`: keyword arguments of predictor.agent.ProMPAgent (evaluate.py).
+# `references`: keyword arguments of the reference agents (evaluate.py).
+defaults: &defaults
+  features: [position]
+  model:
+    n_basis: 12
+    noise: 1.0e-5
+    duration_method: bayes
+    onset_threshold: 0.005
+    onset_prior: true
+    relative_to_start: true
+  agent:
+    threshold: 0.9
+    undecided: commit
+    gain: 10.0
+    recognise_every: 10
+    sticky: false
+    release: contact
+  references:
+    oracle: {speed_fraction: 0.8}
+    extrapolate: {horizon: 0.5}
+    nearest: {speed_fraction: 0.8}
+
+icub_collab_env/Heights-v0:
+  <<: *defaults
+
+icub_collab_env/FLT-v0:
+  <<: *defaults
+
+icub_collab_env/Sorting-v0:
+  <<: *defaults

@@ -1,0 +1,187 @@
+#!/usr/bin/env python
+"""Evaluate agents that finish the human-initiated reach, over seeded episodes.
+
+For every env, agent and release fraction, runs ``--episodes`` episodes (episode j aims at
+target ``j mod K`` with seed ``seed + j``: the same episodes for every agent and release
+fraction) and reports success rate, goal error (median, 90th percentile, mm), recognition
+rate, stall rate, time to reach the goal and per-step agent latency.
+
+Agents: ``promp`` (needs ``--model``, an npz from ``fit_promps.py``), the references
+``oracle`` (told the true target: the ceiling), ``hold``, ``extrapolate``, ``nearest``;
+``all`` is promp plus the four references. ``rl`` loads a stable-baselines3 model:
+``--agent rl --model PATH.zip --algo PPO``.
+
+Writes ``--json OUT`` (a list of rows keyed env, agent, release, episodes, success_pct,
+goal_err_median_mm, goal_err_p90_mm, recognition_pct, stall_pct, plus extras), and next to it
+``OUT`` with ``.config.json`` (arguments, seed, resolved configuration) and ``.episodes.json``
+(one record per episode).
+
+Example::
+
+    python scripts/evaluate.py --env icub_collab_env/Heights-v0 --agent all \
+        --model results/models/heights.npz --episodes 60 --release 0.2,0.3,0.4,0.5,0.6 \
+        --seed 100 --json results/eval/heights.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from predictor.evaluation import (
+    AGENTS,
+    evaluate,
+    load_config,
+    make_agent,
+    make_env,
+    markdown_table,
+    results_to_dicts,
+    summarise,
+)
+from predictor.references import REFERENCE_AGENTS
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from collect_demos import resolve_env
+
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "promp.yaml"
+
+
+def parse_agents(text: str) -> list[str]:
+    """Agent names from a comma-separated list (``all`` expands to promp + references)."""
+    names: list[str] = []
+    for a in (x.strip() for x in text.split(",") if x.strip()):
+        if a == "all":
+            names += ["promp", *REFERENCE_AGENTS]
+        elif a in AGENTS:
+            names.append(a)
+        else:
+            raise ValueError(f"unknown agent {a!r}; expected {AGENTS} or 'all'")
+    return list(dict.fromkeys(names))
+
+
+def parse_releases(text: str) -> list[float]:
+    """Release fractions from a comma-separated list, each in [0, 1]."""
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError as exc:
+        raise ValueError(f"--release must be comma-separated numbers, got {text!r}") from exc
+    if not vals or any(not 0.0 <= v <= 1.0 for v in vals):
+        raise ValueError(f"--release needs fractions in [0, 1], got {text!r}")
+    return vals
+
+
+def run(
+    env_id: str,
+    agents: list[str],
+    model_path: str | None,
+    episodes: int,
+    releases: list[float],
+    seed: int,
+    config: str | None = None,
+    algo: str = "PPO",
+    progress: bool = True,
+) -> tuple[list[dict], list]:
+    """Evaluate the agents on one env; return the summary rows and the episode results."""
+    cfg = load_config(config, env_id)
+    env = make_env(env_id)
+    model = None
+    if "promp" in agents:
+        if model_path is None:
+            raise ValueError("--agent promp needs --model MODEL.npz (from fit_promps.py)")
+        from predictor.serialization import load_model
+
+        model = load_model(model_path)
+        side = Path(model_path).with_suffix(".json")
+        if side.is_file():
+            feats = json.loads(side.read_text()).get("features")
+            if feats and list(feats) != list(cfg["features"]):
+                cfg["agent"]["features"] = feats
+    built = {}
+    for name in agents:
+        kwargs = dict(cfg["agent"]) if name == "promp" else dict(cfg["references"].get(name, {}))
+        if name == "promp":
+            kwargs.setdefault("features", cfg["features"])
+        built[name] = make_agent(
+            name, env, model=model, agent_kwargs=kwargs, rl_path=model_path, rl_algo=algo
+        )
+    results = evaluate(env, built, releases, episodes, seed=seed, progress=progress)
+    env.close()
+    return summarise(results), results
+
+
+def main(argv: list[str] | None = None) -> list[dict]:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--env",
+        default="icub_collab_env/Heights-v0",
+        help="env id(s) or task names, comma separated",
+    )
+    ap.add_argument("--agent", default="all", help=f"comma separated, from {AGENTS} or 'all'")
+    ap.add_argument("--model", help="ProMP model (.npz) for promp; SB3 .zip for rl")
+    ap.add_argument("--algo", default="PPO", help="SB3 algorithm class for --agent rl")
+    ap.add_argument("--episodes", type=int, default=30, help="episodes per agent and release")
+    ap.add_argument("--release", default="0.2,0.3,0.4,0.5,0.6", help="release fractions")
+    ap.add_argument("--seed", type=int, default=100, help="seed of the first episode")
+    ap.add_argument("--config", default=str(DEFAULT_CONFIG), help="YAML config keyed by env id")
+    ap.add_argument("--json", type=Path, help="write the summary rows here")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    try:
+        envs = [resolve_env(e.strip()) for e in args.env.split(",") if e.strip()]
+        agents = parse_agents(args.agent)
+        releases = parse_releases(args.release)
+        if args.episodes < 1:
+            raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    except ValueError as exc:
+        ap.error(str(exc))
+    t0 = time.perf_counter()
+    rows, episodes = [], []
+    for env_id in envs:
+        r, e = run(
+            env_id, agents, args.model, args.episodes, releases, args.seed, args.config,
+            args.algo, not args.no_progress,
+        )  # fmt: skip
+        rows += r
+        episodes += e
+    wall = time.perf_counter() - t0
+    print(markdown_table(rows))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(rows, indent=1) + "\n")
+        meta = {
+            "script": "evaluate.py",
+            "argv": sys.argv if argv is None else ["evaluate.py", *argv],
+            "envs": envs,
+            "agents": agents,
+            "model": args.model,
+            "episodes": args.episodes,
+            "releases": releases,
+            "seed": args.seed,
+            "config": {e: load_config(args.config, e) for e in envs},
+            "wall_s": round(wall, 2),
+            "machine": {
+                "python": platform.python_version(),
+                "cpus": os.cpu_count(),
+                "platform": platform.platform(),
+            },
+        }
+        base = args.json.with_suffix("")
+        Path(f"{base}.config.json").write_text(json.dumps(meta, indent=1) + "\n")
+        Path(f"{base}.episodes.json").write_text(
+            json.dumps(results_to_dicts(episodes), indent=0) + "\n"
+        )
+        print(f"wrote {len(rows)} rows to {args.json} ({wall:.1f} s)")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

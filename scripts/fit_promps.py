@@ -1,0 +1,102 @@
+#!/usr/bin/env python
+"""Learn one ProMP per task from a folder of demonstrations and save the model.
+
+DIR holds one sub-folder per task (target) with ``record<k>.txt`` files or YARP logs at any
+depth, as written by ``scripts/collect_demos.py`` or as in ``../shared/seed-data/heights``.
+The model (``predictor.serialization`` npz format) is written to MODEL, and its description
+(features, tasks, hyperparameters, data, seed) to ``MODEL`` with the suffix ``.json``.
+
+Example::
+
+    python scripts/fit_promps.py results/demos/heights --out results/models/heights.npz
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from predictor.evaluation import load_config
+from predictor.io import load_dataset
+from predictor.recognition import IntentionModel
+from predictor.serialization import save_model
+
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "promp.yaml"
+
+
+def features_of(rec, features) -> np.ndarray:
+    """Columns of one recording in the order of ``features``."""
+    parts = []
+    for f in features:
+        if f == "position":
+            parts.append(rec.position)
+        elif f == "wrench":
+            parts.append(rec.wrench)
+        elif f == "quat":
+            if rec.orientation is None:
+                raise ValueError(f"feature 'quat' needs orientations; {rec.source} has none")
+            parts.append(rec.orientation)
+        else:
+            raise ValueError(f"unknown feature {f!r}; expected position, wrench or quat")
+    return np.hstack(parts)
+
+
+def fit(data: Path, out: Path, env_id: str | None = None, config: Path | None = None) -> dict:
+    """Fit and save the model; return its description."""
+    data, out = Path(data), Path(out)
+    run = data / "run.json"
+    meta = json.loads(run.read_text()) if run.is_file() else {}
+    env_id = env_id or meta.get("env") or "icub_collab_env/Heights-v0"
+    cfg = load_config(str(config) if config else None, env_id)
+    t0 = time.perf_counter()
+    dataset = load_dataset(data)
+    demos = {k: [features_of(r, cfg["features"]) for r in v] for k, v in dataset.items()}
+    times = {k: [r.time for r in v] for k, v in dataset.items()}
+    model = IntentionModel(**cfg["model"]).fit(demos, times)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_model(model, out)
+    desc = {
+        "script": "fit_promps.py",
+        "model": str(out),
+        "data": str(data),
+        "env": env_id,
+        "features": list(cfg["features"]),
+        "tasks": list(model.tasks_),
+        "n_demos": {k: len(v) for k, v in demos.items()},
+        "model_params": cfg["model"],
+        "data_seed": meta.get("seed"),
+        "wall_s": round(time.perf_counter() - t0, 3),
+        "argv": sys.argv,
+    }
+    out.with_suffix(".json").write_text(json.dumps(desc, indent=1) + "\n")
+    return desc
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("data", type=Path, help="folder with one sub-folder per task")
+    ap.add_argument("--out", required=True, type=Path, help="model file (.npz)")
+    ap.add_argument("--env", help="env id whose config section to use (default: from DIR/run.json)")
+    ap.add_argument(
+        "--config", type=Path, default=DEFAULT_CONFIG, help="YAML config keyed by env id"
+    )
+    args = ap.parse_args(argv)
+    try:
+        desc = fit(args.data, args.out, args.env, args.config)
+    except ValueError as exc:
+        ap.error(str(exc))
+    n = sum(desc["n_demos"].values())
+    tasks = ", ".join(desc["tasks"])
+    print(f"fitted {len(desc['tasks'])} ProMPs ({tasks}) on {n} demos -> {args.out}")
+    return desc
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,167 @@
+"""ProMPAgent (issue 5): observation layout, no use of info, seeded episodes, bad input."""
+
+import inspect
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import icub_collab_env  # noqa: F401
+from predictor.agent import ObsLayout, ProMPAgent, saturate, track_path
+from predictor.evaluation import run_episode
+
+from .conftest import FLT, HEIGHTS
+
+SORTING = "icub_collab_env/Sorting-v0"
+
+
+@pytest.mark.parametrize("env_id", [HEIGHTS, SORTING])
+def test_obs_layout_matches_env_state(env_id):
+    """The named indices read what the env's Observation Space table says they hold."""
+    env = gym.make(env_id)
+    u = env.unwrapped
+    lay = ObsLayout()
+    obs, _ = env.reset(seed=3, options={"release_fraction": 0.3})
+    zero = np.zeros(env.action_space.shape, np.float32)
+    seen_release = False
+    for _ in range(150):
+        assert lay.check(obs) == (env_id == SORTING)
+        np.testing.assert_allclose(obs[lay.palm_pos], u.arm.palm_pos)
+        np.testing.assert_allclose(obs[lay.palm_vel], u.arm.palm_velocity()[0])
+        np.testing.assert_allclose(obs[lay.wrench], np.clip(u.arm.wrench(), -200, 200))
+        assert obs[lay.time] == pytest.approx(u.data.time)
+        assert bool(obs[lay.contact]) == u.human.holding(u.data.time)
+        if env_id == SORTING:
+            q = obs[lay.palm_quat]
+            assert abs(abs(q @ u.arm.palm_quat) - 1) < 1e-9
+        seen_release |= obs[lay.contact] < 0.5
+        obs, *_ = env.step(zero)
+    assert seen_release
+    env.close()
+
+
+def test_layout_rejects_wrong_shapes():
+    lay = ObsLayout()
+    with pytest.raises(ValueError, match="shape"):
+        lay.check(np.zeros(30))
+    obs = np.zeros(31)
+    obs[3] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        lay.check(obs)
+
+
+def test_saturate_keeps_direction():
+    cmd = saturate(np.array([4.0, -2.0, 1.0]))
+    np.testing.assert_allclose(cmd, [1.0, -0.5, 0.25])
+    np.testing.assert_allclose(saturate(np.array([0.2, 0.1, 0.0])), [0.2, 0.1, 0.0])
+
+
+def test_track_path_feed_forward_and_end():
+    t = np.linspace(0, 1, 11)
+    pos = np.c_[t * 0.1, 0 * t, 0 * t]
+    vel = np.tile([0.1, 0, 0], (11, 1))
+    a, _ = track_path(t, pos, vel, 0.5, np.array([0.05, 0, 0]), 10.0, 0.5)
+    np.testing.assert_allclose(a, [0.2, 0, 0], atol=1e-12)  # on the path: feed-forward only
+    a, i = track_path(t, pos, vel, 2.0, np.array([0.1, 0.01, 0]), 10.0, 0.5)
+    np.testing.assert_allclose(a, [0, -0.2, 0], atol=1e-12)  # after the end: hold the goal
+    assert i == 10
+
+
+class PoisonedInfo(gym.Wrapper):
+    """Replaces every piece of ``info`` that names the intended target with a wrong one."""
+
+    def _poison(self, info):
+        info = dict(info)
+        info["target_index"] = (info["target_index"] + 1) % 3
+        info["target_name"] = "poison"
+        info["target_position"] = np.array([9.0, 9.0, 9.0])
+        info["target_sphere"] = np.array([9.0, 9.0, 9.0])
+        info["stop_point"] = np.array([9.0, 9.0, 9.0])
+        info["release_time"] = -1.0
+        info["movement_end_time"] = -1.0
+        return info
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        return obs, self._poison(info)
+
+    def step(self, action):
+        obs, r, term, trunc, info = self.env.step(action)
+        return obs, r, term, trunc, self._poison(info)
+
+
+def test_agent_never_uses_info(heights_model):
+    """Same actions with a poisoned info: the intended target never reaches the agent."""
+    sig = inspect.signature(ProMPAgent.act)
+    assert list(sig.parameters) == ["self", "obs"]
+    assert not getattr(ProMPAgent, "uses_info", False)
+    agent = ProMPAgent(heights_model)
+    opts = {"target": "top", "release_fraction": 0.4}
+    clean = run_episode(gym.make(HEIGHTS), agent, 11, opts, record=True)
+    env = PoisonedInfo(gym.make(HEIGHTS))
+    poisoned = run_episode(env, agent, 11, opts, record=True)
+    np.testing.assert_array_equal(np.array(clean.actions), np.array(poisoned.actions))
+    assert clean.chosen == poisoned.chosen
+
+
+def test_seeded_episode_reaches_target(flt_model):
+    env = gym.make(FLT)
+    agent = ProMPAgent(flt_model, max_hand_speed=env.unwrapped.max_hand_speed)
+    obs, info = env.reset(seed=7, options={"target": "top", "release_fraction": 0.4})
+    agent.reset()
+    actions = []
+    while True:
+        action, _ = agent.predict(obs, deterministic=True)
+        assert env.action_space.contains(action)
+        actions.append(action)
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            break
+    assert agent.chosen_task == "top" and agent.phase == "tracking"
+    assert info["is_success"] and info["goal_distance"] < 0.03
+    # zero actions while guided, a real command after the release
+    n_guided = int(round(info["release_time"] / env.unwrapped.dt))
+    assert not np.any(np.array(actions[: n_guided - 1]))
+    assert np.abs(np.array(actions[n_guided + 1 : n_guided + 20])).max() > 0.05
+
+
+def test_stall_when_undecided(heights_model):
+    env = gym.make(HEIGHTS)
+    agent = ProMPAgent(heights_model, threshold=1.0, undecided="stall")
+    res = run_episode(env, agent, 2, {"target": 1, "release_fraction": 0.2}, record=True)
+    assert res.stalled and res.chosen is None and res.recognised is False
+    assert not np.any(np.array(res.actions))
+
+
+def test_wrench_release_detection(heights_model):
+    env = gym.make(HEIGHTS)
+    contact = ProMPAgent(heights_model)
+    wrench = ProMPAgent(heights_model, release="wrench")
+    opts = {"target": 0, "release_fraction": 0.5}
+    run_episode(env, contact, 4, opts)
+    run_episode(env, wrench, 4, opts)
+    assert wrench.release_time_ is not None
+    assert 0.0 <= wrench.release_time_ - contact.release_time_ <= 0.15
+
+
+def test_sb3_style_batch_and_episode_start(heights_model):
+    agent = ProMPAgent(heights_model)
+    env = gym.make(HEIGHTS)
+    obs, _ = env.reset(seed=0)
+    action, state = agent.predict(obs[None], state="s", episode_start=np.array([True]))
+    assert action.shape == (1, 3) and action.dtype == np.float32 and state == "s"
+    with pytest.raises(ValueError, match="batch"):
+        agent.predict(np.stack([obs, obs]))
+
+
+def test_bad_arguments(heights_model):
+    with pytest.raises(ValueError, match="undecided"):
+        ProMPAgent(heights_model, undecided="maybe")
+    with pytest.raises(ValueError, match="release"):
+        ProMPAgent(heights_model, release="telepathy")
+    with pytest.raises(ValueError, match="dimensions"):
+        ProMPAgent(heights_model, features=("position", "wrench"))
+    with pytest.raises(ValueError, match="features"):
+        ProMPAgent(heights_model, features=("velocity",))
+    with pytest.raises(ValueError, match="gain"):
+        ProMPAgent(heights_model, gain=-1.0)

@@ -3,7 +3,9 @@
 For each task, writes ``<out>/<task>/record<k>.txt`` in the 2017 13-column layout (time; hand
 position in the haptic device frame; the person's force and moment at the palm; hand position in
 the iCub root frame), ``<out>/<task>/index.csv`` (k, target, style, seed, samples) and
-``<out>/<task>/demos.npz`` with the full state of every demonstration.
+``<out>/<task>/demos.npz`` with the full state of every demonstration. With ``--layout classes``
+the records go to ``<out>/<task>/<target>/sim/record<k>.txt`` instead, the folder layout of the
+recorded seed data, so that the same loader reads both.
 
 Example::
 
@@ -36,6 +38,12 @@ def main() -> None:
     )
     parser.add_argument("--n", type=int, default=20, help="demonstrations per target")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first demonstration")
+    parser.add_argument(
+        "--layout",
+        choices=("flat", "classes"),
+        default="flat",
+        help="flat: <task>/record<k>.txt; classes: <task>/<target>/sim/record<k>.txt",
+    )
     args = parser.parse_args()
     if args.n < 1:
         parser.error(f"--n must be >= 1, got {args.n}")
@@ -46,7 +54,12 @@ def main() -> None:
         rows = []
         arrays: dict[str, np.ndarray] = {}
         for k, d in enumerate(demos, start=1):
-            write_record(folder / f"record{k}.txt", d["time"], d["hand"], d["human_wrench"])
+            if args.layout == "classes":
+                path = folder / d["target_name"] / "sim" / f"record{k}.txt"
+                path.parent.mkdir(parents=True, exist_ok=True)
+            else:
+                path = folder / f"record{k}.txt"
+            write_record(path, d["time"], d["hand"], d["human_wrench"])
             rows.append([k, d["target_name"], d["style"], d["seed"], len(d["time"])])
             for key in ("time", "hand", "quat", "wrench", "human_wrench", "qpos", "qvel"):
                 arrays[f"{key}_{k}"] = d[key]

@@ -39,6 +39,14 @@ def test_record_demos_script(tmp_path):
     assert (tmp_path / "FLT" / "index.csv").read_text().startswith("k,target,style,seed")
 
 
+def test_record_demos_class_layout(tmp_path):
+    cmd = [sys.executable, str(ROOT / "scripts" / "record_demos.py"), "--out", str(tmp_path)]
+    cmd += ["--tasks", "sorting", "--n", "1", "--layout", "classes"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    for target in ("front", "left"):
+        assert len(list((tmp_path / "sorting" / target / "sim").glob("record*.txt"))) == 1
+
+
 def test_bench_env_help():
     out = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "bench_env.py"), "--help"],

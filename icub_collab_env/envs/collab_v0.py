@@ -356,6 +356,11 @@ class ICubCollabEnv(gym.Env):
         if frac is not None and rt is not None:
             raise ValueError("give at most one of release_fraction and release_time")
         out["full_demo"] = bool(options.get("full_demo", False))
+        if out["full_demo"] and (frac is not None or rt is not None):
+            raise ValueError(
+                "full_demo=True (the person never lets go) excludes release_fraction and "
+                "release_time"
+            )
         style = options.get("style")
         if style is not None and style not in STYLES:
             raise ValueError(f"unknown style {style!r}; expected one of {tuple(STYLES)}")

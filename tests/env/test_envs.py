@@ -245,6 +245,10 @@ def test_bad_inputs_raise_clear_errors():
             env.reset(options={"release_fraction": bad})
     with pytest.raises(ValueError, match="release_time"):
         env.reset(options={"release_time": -1.0})
+    with pytest.raises(ValueError, match="full_demo"):
+        env.reset(options={"full_demo": True, "release_fraction": 0.5})
+    with pytest.raises(ValueError, match="at most one"):
+        env.reset(options={"release_time": 0.5, "release_fraction": 0.5})
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"targte": 0})
     with pytest.raises(ValueError, match="style"):

@@ -29,8 +29,8 @@ from icub_collab_env.tasks import TASKS, TaskSpec
 #: Bounds of the observed quantities (honest: the values are clipped to them, and the physics
 #: keeps them well inside in practice).
 QVEL_MAX = 30.0  # rad/s
-PALM_LOW = np.array([-0.65, -0.75, -0.45])
-PALM_HIGH = np.array([0.25, 0.25, 0.65])
+PALM_LOW = np.array([-0.5, -0.6, -0.35])
+PALM_HIGH = np.array([0.45, 0.3, 0.65])
 PALM_VEL_MAX = 5.0  # m/s
 FORCE_MAX = 200.0  # N
 TORQUE_MAX = 20.0  # N m
@@ -98,7 +98,7 @@ class ICubCollabEnv(gym.Env):
     |-----|-------------|-----|-----|-------------|------|
     | 0-6 | joint angles | limit - 0.1 | limit + 0.1 | `l_shoulder_pitch` ... `l_wrist_yaw` | rad |
     | 7-13 | joint velocities | -30 | 30 | same joints | rad/s |
-    | 14-16 | palm position | (-0.65, -0.75, -0.45) | (0.25, 0.25, 0.65) | `l_hand_dh_frame` | m |
+    | 14-16 | palm position | (-0.5, -0.6, -0.35) | (0.45, 0.3, 0.65) | `l_hand_dh_frame` | m |
     | 17-19 | palm linear velocity | -5 | 5 | `l_hand_dh_frame` | m/s |
     | 20-22 | wrist force (hand frame) | -200 | 200 | sensor `wrist_force` | N |
     | 23-25 | wrist torque (hand frame) | -20 | 20 | sensor `wrist_torque` | N m |

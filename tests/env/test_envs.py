@@ -377,3 +377,20 @@ def test_actions_ignored_while_guided(env_id):
 def test_no_constant_observation_elements(env_id):
     obs, _, _ = rollout(make(env_id), seed=2, n=400, options={"release_fraction": 0.3})
     assert np.all(obs.std(axis=0) > 0)
+
+
+def test_palm_bounds_contain_the_whole_workspace():
+    import mujoco
+
+    from icub_collab_env.envs import collab_v0
+
+    env = make("icub_collab_env/Heights-v0").unwrapped
+    m, d, arm = env.model, mujoco.MjData(env.model), env.arm
+    rng = np.random.default_rng(0)
+    slack = collab_v0.JOINT_SLACK
+    for _ in range(5000):
+        d.qpos[arm.qadr] = rng.uniform(arm.lower - slack, arm.upper + slack)
+        mujoco.mj_kinematics(m, d)
+        p = d.site_xpos[arm.palm_id]
+        assert np.all(p > collab_v0.PALM_LOW) and np.all(p < collab_v0.PALM_HIGH)
+        assert np.all(np.abs(p - env.task_spec.start_sphere) < 1.0)

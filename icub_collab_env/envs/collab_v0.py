@@ -416,7 +416,6 @@ class ICubCollabEnv(gym.Env):
         self._human_wrench = np.zeros(6)
         self._pos_ref = self.arm.palm_pos
         self._quat_ref = self.arm.palm_quat
-        self._last_action_ignored = True
         info = self._get_info(self._zero_terms(), action_ignored=True)
         if self.render_mode == "human":
             self.render()

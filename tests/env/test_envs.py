@@ -394,3 +394,26 @@ def test_palm_bounds_contain_the_whole_workspace():
         p = d.site_xpos[arm.palm_id]
         assert np.all(p > collab_v0.PALM_LOW) and np.all(p < collab_v0.PALM_HIGH)
         assert np.all(np.abs(p - env.task_spec.start_sphere) < 1.0)
+
+
+def test_gravity_compensated_arm_stays_put_without_a_person():
+    still = {"stiffness": 0.0, "damping": 0.0, "rot_stiffness": 0.0, "rot_damping": 0.0}
+    env = make("icub_collab_env/Heights-v0", human_kwargs=still)
+    env.reset(seed=0, options={"full_demo": True})
+    p0 = env.unwrapped.arm.palm_pos
+    for _ in range(200):
+        _, _, _, _, info = env.step(np.zeros(3))
+    assert info["phase"] == "guided"
+    assert np.linalg.norm(env.unwrapped.arm.palm_pos - p0) < 0.002
+
+
+def test_person_force_moves_the_arm():
+    env = make("icub_collab_env/Heights-v0")
+    _, info = env.reset(seed=0, options={"full_demo": True, "target": "top"})
+    p0 = env.unwrapped.arm.palm_pos
+    forces = []
+    while info["time"] < info["movement_end_time"]:
+        _, _, _, _, info = env.step(np.zeros(3))
+        forces.append(np.linalg.norm(info["human_wrench"][:3]))
+    assert np.linalg.norm(env.unwrapped.arm.palm_pos - p0) > 0.15
+    assert 0.5 < max(forces) <= 30.0

@@ -33,6 +33,7 @@ __all__ = [
     "markdown_table",
     "results_to_dicts",
     "run_episode",
+    "task_spec",
     "summarise",
 ]
 
@@ -111,6 +112,27 @@ class EpisodeResult:
     def recognised(self) -> bool | None:
         """Whether the chosen target is the intended one (None without a choice concept)."""
         return None if self.chosen is None and not self.stalled else self.chosen == self.target
+
+
+def task_spec(env: gym.Env) -> Any:
+    """Scene layout (target names, goals) of an ``icub_collab_env`` env.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        The env, wrapped or not.
+
+    Returns
+    -------
+    icub_collab_env.tasks.TaskSpec
+    """
+    u = env.unwrapped
+    spec = getattr(u, "task_spec", None)
+    if spec is None:
+        from icub_collab_env.tasks import TASKS
+
+        spec = TASKS[u.task]
+    return spec
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env:
@@ -271,7 +293,7 @@ def evaluate(
     for r in releases:
         if not 0.0 <= float(r) <= 1.0:
             raise ValueError(f"release fractions must be in [0, 1], got {r}")
-    n_targets = len(env.unwrapped.spec_task.target_names)
+    n_targets = len(task_spec(env).target_names)
     jobs = [(name, r, j) for r in releases for j in range(episodes) for name in agents]
     it: Iterable = jobs
     if progress:
@@ -520,7 +542,7 @@ def make_agent(
     if name == "extrapolate":
         return ExtrapolateAgent(**kw)
     if name == "nearest":
-        spec = u.spec_task
+        spec = task_spec(env)
         targets = dict(zip(spec.target_names, spec.goals, strict=True))
         return NearestAgent(targets, **kw)
     if name == "rl":

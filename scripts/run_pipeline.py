@@ -1,0 +1,331 @@
+#!/usr/bin/env python
+"""The main job: demonstrations -> ProMPs -> the agent against the references, table and figures.
+
+On one env (``heights`` by default):
+
+1. collect full guided demonstrations (``collect_demos.py``), ``--per-task`` per target;
+2. fit one ProMP per target (``fit_promps.py``);
+3. evaluate the ProMP agent and the reference agents (oracle, hold, extrapolate, nearest) on
+   ``--episodes`` seeded episodes per release fraction (``evaluate.py``);
+4. write the table (JSON and Markdown) and the figures: success rate and goal error against the
+   release fraction per agent, and an example episode in the style of the 2017 paper
+   (observed part, prior band, prediction, actual path, targets).
+
+Everything goes to ``--out`` (default ``results/pipeline/``); the run's arguments, seeds and
+timings are in ``pipeline.json``. Demonstrations use seeds ``seed, seed + 1, ...``; evaluation
+episodes use seeds from ``seed + 10000`` on, so no test episode is a training one.
+
+Example::
+
+    python scripts/run_pipeline.py                      # default size, about 3 minutes on 2 cores
+    python scripts/run_pipeline.py --env FLT --per-task 40 --episodes 90 --out results/flt
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import collect_demos
+import evaluate as evaluate_script
+import fit_promps
+
+from predictor.evaluation import (
+    make_env,
+    markdown_table,
+    results_to_dicts,
+    run_episode,
+    task_spec,
+)
+
+#: Offset between the demonstration seeds and the evaluation seeds.
+EVAL_SEED_OFFSET = 10_000
+#: Colours of the agents in the figures.
+COLOURS = {
+    "promp": "tab:blue",
+    "oracle": "black",
+    "hold": "tab:gray",
+    "extrapolate": "tab:orange",
+    "nearest": "tab:green",
+    "rl": "tab:purple",
+}
+
+
+def plot_vs_release(rows: list[dict], path: Path) -> Path:
+    """Success rate and goal error against the release fraction, one line per agent.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Summary rows of one env (``predictor.evaluation.summarise``).
+    path : pathlib.Path
+        Output PNG.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    agents = list(dict.fromkeys(r["agent"] for r in rows))
+    for a in agents:
+        rs = sorted((r for r in rows if r["agent"] == a), key=lambda r: r["release"])
+        x = [100 * r["release"] for r in rs]
+        style = dict(color=COLOURS.get(a), marker="o", label=a, lw=2 if a == "promp" else 1.2)
+        if a == "oracle":
+            style["ls"] = "--"
+        ax1.plot(x, [r["success_pct"] for r in rs], **style)
+        med = np.array([r["goal_err_median_mm"] for r in rs])
+        p90 = np.array([r["goal_err_p90_mm"] for r in rs])
+        ax2.plot(x, np.maximum(med, 0.5), **style)
+        ax2.fill_between(
+            x, np.maximum(med, 0.5), np.maximum(p90, 0.5), color=style["color"], alpha=0.12
+        )
+    env = rows[0]["env"].split("/")[-1] if rows else ""
+    ax1.set(xlabel="release (% of the movement)", ylabel="success (%)", ylim=(-3, 103))
+    ax1.set_title(f"{env}: success (goal within 3 cm)", fontsize=10)
+    ax2.set(xlabel="release (% of the movement)", ylabel="goal error (mm)", yscale="log")
+    ax2.axhline(30, color="red", lw=0.8, ls=":")
+    ax2.set_title("goal error: median (line) to 90th percentile", fontsize=10)
+    ax1.legend(fontsize=8, loc="lower right")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    n = rows[0]["episodes"] if rows else 0
+    fig.suptitle(f"{n} seeded episodes per agent and release fraction", fontsize=9, y=0.995)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, release: float = 0.4,
+                         target: int | str = "top") -> tuple[Path, dict]:  # fmt: skip
+    """Run one ProMP-agent episode and plot it in the style of the 2017 paper.
+
+    Per axis against time: the prior of the executed task (mean and 2 sigma band, time-scaled
+    to the predicted duration), the observed (guided) part, the predicted continuation with its
+    2 sigma band, the path the robot actually took, and the goal of every target. A fourth panel
+    shows the x-z plane (side view) with the targets.
+
+    Parameters
+    ----------
+    env_id : str
+        Env id.
+    agent : ProMPAgent
+        The agent (its ``prediction_`` is read after the episode).
+    model : IntentionModel
+        The agent's model (for the prior).
+    seed : int
+        Episode seed.
+    path : pathlib.Path
+        Output PNG.
+    release : float
+        Release fraction.
+    target : int or str
+        Intended target.
+
+    Returns
+    -------
+    path : pathlib.Path
+    summary : dict
+        Episode outcome.
+    """
+    import matplotlib.pyplot as plt
+
+    env = make_env(env_id)
+    res = run_episode(env, agent, seed, {"target": target, "release_fraction": release},
+                      agent_name="promp", release=release, record=True)  # fmt: skip
+    u = env.unwrapped
+    spec = task_spec(env)
+    dt = u.dt
+    traj = np.array(res.path)
+    t = np.arange(len(traj)) * dt
+    t_rel = agent.release_time_
+    guided = t <= t_rel + 1e-9
+    fig = plt.figure(figsize=(11, 6.4))
+    grid = fig.add_gridspec(2, 6)
+    axes = [fig.add_subplot(grid[0, 2 * i : 2 * i + 2]) for i in range(3)]
+    side = fig.add_subplot(grid[1, 0:3])
+    top = fig.add_subplot(grid[1, 3:6])
+    pred = agent.prediction_
+    task = agent.chosen_task
+    if pred is not None:
+        pm = model.promps_[task]
+        z = np.linspace(0, 1, 100)
+        prior = pm.mean_trajectory(z)[:, :3] + (traj[0] if model.relative_to_start else 0.0)
+        psd = np.sqrt(np.maximum(np.diagonal(pm.cov_trajectory(z), axis1=1, axis2=2), 0))[:, :3]
+        t_prior = pred.onset + z * (pred.end_time - pred.onset)
+        pt = pred.times
+        pmean = pred.mean[:, :3]
+        psd2 = pred.std[:, :3]
+    for d, ax in enumerate(axes):
+        if pred is not None:
+            ax.fill_between(t_prior, prior[:, d] - 2 * psd[:, d], prior[:, d] + 2 * psd[:, d],
+                            color="tab:gray", alpha=0.2, label="prior (2σ)")  # fmt: skip
+            ax.plot(t_prior, prior[:, d], color="tab:gray", lw=1)
+            ax.fill_between(pt, pmean[:, d] - 2 * psd2[:, d], pmean[:, d] + 2 * psd2[:, d],
+                            color="tab:blue", alpha=0.2, label="prediction (2σ)")  # fmt: skip
+            ax.plot(pt, pmean[:, d], color="tab:blue", lw=1.5, ls="--")
+        ax.plot(
+            t[~guided], traj[~guided, d], color="tab:red", lw=1.5, label="robot (after release)"
+        )
+        ax.plot(t[guided], traj[guided, d], color="black", lw=2.5, label="observed (guided)")
+        ax.axvline(t_rel, color="black", lw=0.7, ls=":")
+        for name, g in zip(spec.target_names, spec.goals, strict=True):
+            ax.axhline(g[d], color="tab:green" if name == res.target else "tab:olive",
+                       lw=1.2 if name == res.target else 0.6, ls="-.")  # fmt: skip
+        ax.set(xlabel="time (s)", ylabel=f"{'xyz'[d]} (m)", xlim=(0, max(t[-1] * 0.6, 1.5)))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="best")
+    for ax, (i, j), title in ((side, (0, 2), "side view (x-z)"), (top, (1, 2), "front view (y-z)")):
+        if pred is not None:
+            ax.plot(prior[:, i], prior[:, j], color="tab:gray", lw=1, label="prior mean")
+            ax.plot(pmean[:, i], pmean[:, j], color="tab:blue", ls="--", label="prediction")
+        ax.plot(traj[~guided, i], traj[~guided, j], color="tab:red", label="robot")
+        ax.plot(traj[guided, i], traj[guided, j], color="black", lw=2.5, label="observed")
+        for name, g in zip(spec.target_names, spec.goals, strict=True):
+            circ = plt.Circle((g[i], g[j]), u.success_radius, fill=False,
+                              color="tab:green" if name == res.target else "tab:olive")  # fmt: skip
+            ax.add_patch(circ)
+            ax.annotate(name, (g[i], g[j]), fontsize=8, ha="center", va="bottom")
+        ax.set(xlabel=f"{'xyz'[i]} (m)", ylabel=f"{'xyz'[j]} (m)", title=title)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    side.legend(fontsize=7, loc="best")
+    fig.suptitle(
+        f"{env_id.split('/')[-1]}: person aims at '{res.target}' ({res.style}), lets go at "
+        f"{100 * release:.0f} %; agent executes '{task}'; final goal error "
+        f"{1000 * res.goal_error_m:.0f} mm ({'success' if res.success else 'failure'})",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    env.close()
+    return path, {
+        "seed": seed, "target": res.target, "chosen": task, "success": res.success,
+        "goal_error_mm": round(1000 * res.goal_error_m, 1), "release": release,
+    }  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--env", default="heights", help="env id or task name (heights, FLT, sorting)")
+    ap.add_argument("--per-task", type=int, default=20, help="demonstrations per target")
+    ap.add_argument(
+        "--episodes", type=int, default=30, help="evaluation episodes per agent and release"
+    )
+    ap.add_argument("--release", default="0.2,0.3,0.4,0.5,0.6", help="release fractions")
+    ap.add_argument("--agent", default="all", help="agents to evaluate (see evaluate.py)")
+    ap.add_argument("--seed", type=int, default=0, help="base seed")
+    ap.add_argument("--config", default=str(evaluate_script.DEFAULT_CONFIG), help="YAML config")
+    ap.add_argument("--out", type=Path, default=Path("results/pipeline"), help="output folder")
+    ap.add_argument("--no-figures", action="store_true", help="skip the figures")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bars")
+    args = ap.parse_args(argv)
+    try:
+        env_id = collect_demos.resolve_env(args.env)
+        agents = evaluate_script.parse_agents(args.agent)
+        releases = evaluate_script.parse_releases(args.release)
+        if args.episodes < 1:
+            raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    except ValueError as exc:
+        ap.error(str(exc))
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    progress = not args.no_progress
+    timings: dict[str, float] = {}
+    t_all = time.perf_counter()
+
+    t0 = time.perf_counter()
+    print(f"[1/4] collecting {args.per_task} demonstrations per target on {env_id}")
+    collect_demos.collect(env_id, args.per_task, args.seed, out / "demos", progress=progress)
+    timings["collect_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    print("[2/4] fitting one ProMP per target")
+    model_path = out / "model.npz"
+    fit_promps.fit(out / "demos", model_path, env_id, Path(args.config))
+    timings["fit_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    print(
+        f"[3/4] evaluating {', '.join(agents)}: {args.episodes} episodes x {len(releases)} releases"
+    )
+    eval_seed = args.seed + EVAL_SEED_OFFSET
+    rows, episodes = evaluate_script.run(
+        env_id, agents, str(model_path), args.episodes, releases, eval_seed, args.config,
+        progress=progress,
+    )  # fmt: skip
+    timings["evaluate_s"] = time.perf_counter() - t0
+    (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")
+    (out / "results.episodes.json").write_text(json.dumps(results_to_dicts(episodes)) + "\n")
+    table = markdown_table(rows)
+    (out / "results.md").write_text(
+        f"# {env_id}: ProMP agent against the references\n\n"
+        f"{args.per_task} demonstrations per target, {args.episodes} episodes per agent and "
+        f"release fraction, seeds {eval_seed}..{eval_seed + args.episodes - 1}.\n\n{table}"
+    )
+
+    figures = []
+    if not args.no_figures:
+        t0 = time.perf_counter()
+        print("[4/4] figures")
+        figures.append(plot_vs_release(rows, out / "success_goal_error_vs_release.png"))
+        if "promp" in agents:
+            from predictor.evaluation import load_config, make_agent
+            from predictor.serialization import load_model
+
+            model = load_model(model_path)
+            cfg = load_config(args.config, env_id)
+            env = make_env(env_id)
+            kw = dict(cfg["agent"], features=cfg["features"])
+            agent = make_agent("promp", env, model=model, agent_kwargs=kw)
+            env.close()
+            names = task_spec(env).target_names
+            p, example = plot_example_episode(
+                env_id, agent, model, eval_seed, out / "example_episode.png", 0.4, names[-1]
+            )
+            figures.append(p)
+        timings["figures_s"] = time.perf_counter() - t0
+    timings["total_s"] = time.perf_counter() - t_all
+    meta = {
+        "script": "run_pipeline.py",
+        "argv": sys.argv if argv is None else ["run_pipeline.py", *argv],
+        "env": env_id,
+        "per_task": args.per_task,
+        "episodes": args.episodes,
+        "releases": releases,
+        "agents": agents,
+        "seed": args.seed,
+        "eval_seed": eval_seed,
+        "timings_s": {k: round(v, 2) for k, v in timings.items()},
+        "figures": [str(f) for f in figures],
+        "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
+    }
+    (out / "pipeline.json").write_text(json.dumps(meta, indent=1) + "\n")
+    print(table)
+    print(f"done in {timings['total_s']:.0f} s; outputs in {out.resolve()}:")
+    for name in sorted(p.name for p in out.iterdir()):
+        print(f"  {out / name}")
+    return meta
+
+
+if __name__ == "__main__":
+    main()

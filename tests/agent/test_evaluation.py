@@ -1,0 +1,184 @@
+"""Evaluation loop, reference agents, scripts and the main job (issue 5)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import icub_collab_env  # noqa: F401
+from predictor.evaluation import (
+    ROW_KEYS,
+    evaluate,
+    make_agent,
+    markdown_table,
+    run_episode,
+    summarise,
+)
+from predictor.references import HoldAgent, NearestAgent, OracleAgent, min_jerk_path
+
+from .conftest import FLT, HEIGHTS
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPTS = ROOT / "scripts"
+
+
+class ZeroPolicy:
+    """Anything with an SB3-style predict is an agent."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros(3, np.float32), state
+
+
+def test_loop_runs_any_object_with_predict():
+    env = gym.make(FLT)
+    res = run_episode(env, ZeroPolicy(), 0, {"target": 0, "release_fraction": 0.3}, "zero", 0.3)
+    assert res.steps == env.spec.max_episode_steps
+    assert res.chosen is None and res.recognised is None and not res.stalled
+    assert len(res.latency_ms) == res.steps
+    with pytest.raises(TypeError, match="predict"):
+        run_episode(env, object(), 0)
+
+
+def test_loop_runs_an_sb3_model():
+    sb3 = pytest.importorskip("stable_baselines3")
+    env = gym.make(FLT)
+    model = sb3.PPO("MlpPolicy", env, n_steps=64, batch_size=32, seed=0, device="cpu")
+    res = run_episode(env, model, 1, {"target": 2, "release_fraction": 0.5}, "rl", 0.5)
+    assert res.steps == env.spec.max_episode_steps and np.isfinite(res.goal_error_m)
+
+
+def test_oracle_reaches_every_target_and_is_the_only_info_reader():
+    env = gym.make(HEIGHTS)
+    agents = {
+        "oracle": make_agent("oracle", env),
+        "hold": make_agent("hold", env),
+        "extrapolate": make_agent("extrapolate", env),
+        "nearest": make_agent("nearest", env),
+    }
+    assert [n for n, a in agents.items() if getattr(a, "uses_info", False)] == ["oracle"]
+    results = evaluate(env, agents, [0.3], 3, seed=50)
+    rows = {r["agent"]: r for r in summarise(results)}
+    assert rows["oracle"]["success_pct"] == 100.0
+    assert rows["oracle"]["goal_err_median_mm"] < 5
+    assert rows["hold"]["success_pct"] == 0.0 and rows["hold"]["recognition_pct"] is None
+    assert rows["nearest"]["recognition_pct"] is not None
+
+
+def test_reference_agents_basic_behaviour():
+    t, p, v = min_jerk_path(np.zeros(3), np.array([0.1, 0, 0]), 1.0, 0.5, n=51)
+    assert t[0] == 1.0 and t[-1] == pytest.approx(1.5)
+    np.testing.assert_allclose(p[-1], [0.1, 0, 0])
+    np.testing.assert_allclose(v[[0, -1]], 0.0, atol=1e-12)
+    assert np.trapezoid(v[:, 0], t) == pytest.approx(0.1, rel=1e-3)
+    obs = np.zeros(31)
+    obs[26] = 0.0  # released
+    assert not np.any(HoldAgent().act(obs))
+    with pytest.raises(RuntimeError, match="observe_info"):
+        OracleAgent().act(obs)
+    with pytest.raises(ValueError, match="target"):
+        NearestAgent({})
+
+
+def test_make_agent_bad_names(heights_model):
+    env = gym.make(HEIGHTS)
+    with pytest.raises(ValueError, match="unknown agent"):
+        make_agent("psychic", env)
+    with pytest.raises(ValueError, match="model"):
+        make_agent("promp", env)
+    with pytest.raises(ValueError, match="rl"):
+        make_agent("rl", env)
+    with pytest.raises(ValueError, match="release"):
+        evaluate(env, {"hold": HoldAgent()}, [1.5], 1)
+
+
+def check_rows(rows, agents, releases, episodes):
+    assert {(r["agent"], r["release"]) for r in rows} == {(a, x) for a in agents for x in releases}
+    for r in rows:
+        assert list(r)[: len(ROW_KEYS)] == list(ROW_KEYS)
+        assert isinstance(r["env"], str) and r["env"].startswith("icub_collab_env/")
+        assert r["episodes"] == episodes
+        for key in ("success_pct", "stall_pct"):
+            assert 0.0 <= r[key] <= 100.0
+        assert r["goal_err_median_mm"] <= r["goal_err_p90_mm"]
+        assert r["recognition_pct"] is None or 0.0 <= r["recognition_pct"] <= 100.0
+        assert r["latency_median_ms"] >= 0.0
+    json.dumps(rows)  # JSON-able
+
+
+def test_evaluate_script_json_schema(tmp_path, heights_model):
+    from predictor.serialization import save_model
+
+    model = tmp_path / "model.npz"
+    save_model(heights_model, model)
+    out = tmp_path / "eval.json"
+    cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--env", "heights", "--agent"]
+    cmd += ["promp,hold,oracle", "--model", str(model), "--episodes", "2", "--release", "0.4"]
+    cmd += ["--seed", "7", "--json", str(out), "--no-progress"]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    rows = json.loads(out.read_text())
+    check_rows(rows, ["promp", "hold", "oracle"], [0.4], 2)
+    meta = json.loads((tmp_path / "eval.config.json").read_text())
+    assert meta["seed"] == 7 and meta["episodes"] == 2
+    assert "icub_collab_env/Heights-v0" in meta["config"]
+    eps = json.loads((tmp_path / "eval.episodes.json").read_text())
+    assert len(eps) == 6 and {"seed", "target", "success", "goal_error_m"} <= set(eps[0])
+    assert "| promp |" in markdown_table(rows)
+
+
+@pytest.mark.parametrize("script", ["collect_demos", "fit_promps", "evaluate", "run_pipeline"])
+def test_scripts_help(script):
+    out = subprocess.run(
+        [sys.executable, str(SCRIPTS / f"{script}.py"), "--help"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    assert "usage" in out.stdout
+
+
+def test_bad_cli_arguments():
+    cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--agent", "psychic"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    assert res.returncode == 2 and "unknown agent" in res.stderr
+    cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--release", "0.3,1.7"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    assert res.returncode == 2 and "[0, 1]" in res.stderr
+
+
+def run_pipeline(tmp_path, *extra):
+    cmd = [sys.executable, str(SCRIPTS / "run_pipeline.py"), "--out", str(tmp_path / "p")]
+    cmd += ["--no-progress", *extra]
+    res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return tmp_path / "p", res.stdout
+
+
+def test_pipeline_tiny(tmp_path):
+    out, stdout = run_pipeline(
+        tmp_path, "--env", "FLT", "--per-task", "3", "--episodes", "3", "--release", "0.4"
+    )
+    for name in (
+        "model.npz", "model.json", "results.json", "results.md", "pipeline.json",
+        "success_goal_error_vs_release.png", "example_episode.png", "demos/run.json",
+    ):  # fmt: skip
+        assert (out / name).is_file(), name
+    assert len(list((out / "demos" / "front").glob("record*.txt"))) == 3
+    rows = json.loads((out / "results.json").read_text())
+    check_rows(rows, ["promp", "oracle", "hold", "extrapolate", "nearest"], [0.4], 3)
+    meta = json.loads((out / "pipeline.json").read_text())
+    assert meta["seed"] == 0 and meta["eval_seed"] == 10_000
+    assert str(out.resolve()) in stdout
+
+
+@pytest.mark.slow
+def test_pipeline_default_size(tmp_path):
+    out, _ = run_pipeline(tmp_path)
+    meta = json.loads((out / "pipeline.json").read_text())
+    assert meta["timings_s"]["total_s"] < 600
+    rows = json.loads((out / "results.json").read_text())
+    by = {(r["agent"], r["release"]): r for r in rows}
+    assert by[("oracle", 0.4)]["success_pct"] == 100.0
+    assert by[("promp", 0.6)]["success_pct"] >= 90.0

@@ -38,8 +38,9 @@ def cross_validate(
     fractions: Sequence[float] = (0.3,),
     windows: Sequence[float] = (0.5,),
     rng: np.random.Generator | None = None,
-) -> tuple[float, float]:
-    """Recognition rate and remainder RMSE of one configuration by K-fold cross-validation.
+    with_rmse: bool = True,
+) -> tuple[float, float, float]:
+    """Recognition rate, remainder RMSE and log score of a configuration by K-fold CV.
 
     Parameters
     ----------
@@ -55,6 +56,9 @@ def cross_validate(
         predicted.
     rng : numpy.random.Generator, optional
         Shuffles the fold assignment (default: a generator seeded with 0).
+    with_rmse : bool
+        Also predict the remainder and score its RMSE (NaN otherwise; recognition only is
+        about twice as fast).
 
     Returns
     -------
@@ -62,10 +66,13 @@ def cross_validate(
         Fraction of correct recognitions.
     rmse : float
         Mean RMSE of the predicted remainder (units of the data), first 3 dims.
+    log_score : float
+        Mean log posterior probability of the true task (floored at log 1e-3): a proper
+        scoring rule, much less noisy than the 0/1 recognition rate.
     """
     rng = np.random.default_rng(0) if rng is None else rng
     folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
-    hits, errs = [], []
+    hits, errs, logp = [], [], []
     for f in range(n_folds):
         train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in demos}
         ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in demos}
@@ -83,12 +90,18 @@ def cross_validate(
                     if n_obs >= n - 1:
                         continue
                     n_obs = max(n_obs, 2)
-                    pred = model.predict(t[:n_obs], y[:n_obs])
-                    hits.append(pred.task == k)
-                    truth = _resample(t[n_obs - 1 :], y[n_obs - 1 :, :3])
-                    guess = _resample(pred.times, pred.mean[:, :3])
-                    errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
-    return float(np.mean(hits)), float(np.mean(errs))
+                    if with_rmse:
+                        pred = model.predict(t[:n_obs], y[:n_obs])
+                        rec = pred.recognition
+                        truth = _resample(t[n_obs - 1 :], y[n_obs - 1 :, :3])
+                        guess = _resample(pred.times, pred.mean[:, :3])
+                        errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
+                    else:
+                        rec = model.recognise(t[:n_obs], y[:n_obs])
+                    hits.append(rec.map_task == k)
+                    logp.append(np.log(max(rec.posterior[rec.tasks.index(k)], 1e-3)))
+    rmse = float(np.mean(errs)) if errs else float("nan")
+    return float(np.mean(hits)), rmse, float(np.mean(logp))
 
 
 class SelectedModel:
@@ -103,12 +116,13 @@ class SelectedModel:
     fractions, windows : sequence of float
         Protocols scored by the inner cross-validation.
     rmse_weight : float
-        Score = recognition rate - rmse_weight * RMSE (RMSE in the data's units).
+        Score = mean log posterior of the true task - rmse_weight * RMSE (RMSE in the
+        data's units). With 0 (default) only recognition is run in the inner folds.
 
     Attributes
     ----------
     scores_ : list of tuple
-        (recognition, rmse, score) of each candidate.
+        (recognition, rmse, log score, score) of each candidate.
     best_params_ : dict
     model_ : IntentionModel
         The chosen configuration refitted on all the demonstrations.
@@ -120,7 +134,7 @@ class SelectedModel:
         n_folds: int = 5,
         fractions: Sequence[float] = (0.3,),
         windows: Sequence[float] = (0.5,),
-        rmse_weight: float = 1.0,
+        rmse_weight: float = 0.0,
     ) -> None:
         self.candidates = candidates
         self.n_folds = n_folds
@@ -152,11 +166,13 @@ class SelectedModel:
         times = {k: [np.asarray(t, float) for t in v] for k, v in times.items()}
         self.scores_ = []
         for params in self.candidates:
-            rec, rmse = cross_validate(
-                dict(params), demos, times, self.n_folds, self.fractions, self.windows
-            )
-            self.scores_.append((rec, rmse, rec - self.rmse_weight * rmse))
-        best = int(np.argmax([s[2] for s in self.scores_]))
+            rec, rmse, logp = cross_validate(
+                dict(params), demos, times, self.n_folds, self.fractions, self.windows,
+                with_rmse=self.rmse_weight > 0,
+            )  # fmt: skip
+            score = logp - (self.rmse_weight * rmse if self.rmse_weight > 0 else 0.0)
+            self.scores_.append((rec, rmse, logp, score))
+        best = int(np.argmax([s[3] for s in self.scores_]))
         self.best_params_ = dict(self.candidates[best])
         self.model_ = IntentionModel(**self.best_params_).fit(demos, times)
         return self

@@ -32,11 +32,12 @@ from predictor.selection import SelectedModel
 
 #: Candidate configurations of the project's best method. The choice between them is made
 #: inside every leave-one-out fold by 3-fold cross-validation on the training demonstrations
-#: only (predictor.selection.SelectedModel): the onset-aligned phase with the joint
-#: onset/duration prior, or the phase from the start of the recording.
+#: only (predictor.selection.SelectedModel, score = mean log posterior of the true task): the
+#: onset-aligned, start-relative phase with the joint onset/duration prior, or the phase from
+#: the start of the recording (the "bayes" method).
 BEST_CANDIDATES = (
     dict(n_basis=12, noise=1e-5, onset_threshold=0.005, onset_prior=True, relative_to_start=True),
-    dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=True),
+    dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False),
 )
 #: The 2017 framework (phase from the start of the recording) with the named estimators.
 PAPER = dict(

@@ -396,24 +396,31 @@ class CartesianController:
         jacp, jacr = arm.jacobian()
         vp = self.position_gain * (pos_ref - arm.palm_pos)
         vr = self.orientation_gain * quat_error(quat_ref, arm.palm_quat)
-        qd = _dls(jacp, vp, self.damping)
-        # Null-space projector of the (damped) position task.
-        jpinv = jacp.T @ np.linalg.inv(jacp @ jacp.T + self.damping**2 * np.eye(3))
-        null = np.eye(7) - jpinv @ jacp
-        jr_n = jacr @ null
-        qd = qd + null @ _dls(jr_n, vr - jacr @ qd, 0.1)
-        # Joint-limit repulsion in what is left (secondary objectives never move the palm).
         q = arm.qpos
-        push = np.zeros(7)
         lo = q - arm.lower
         hi = arm.upper - q
         m = self.limit_margin
-        push += np.where(lo < m, (m - lo) / m, 0.0)
-        push -= np.where(hi < m, (m - hi) / m, 0.0)
-        qd = qd + null @ (2.0 * push)
+        push = np.where(lo < m, (m - lo) / m, 0.0) - np.where(hi < m, (m - hi) / m, 0.0)
+        free = np.ones(7)
+        eye = np.eye(7)
+        for _ in range(3):
+            # Active set: a joint at a limit that the solution would drive further in is
+            # removed from the Jacobians, and the others take over its share.
+            jp, jr = jacp * free, jacr * free
+            jpinv = jp.T @ np.linalg.inv(jp @ jp.T + self.damping**2 * np.eye(3))
+            qd = jpinv @ vp
+            # Null space of the (damped) position task, restricted to the free joints.
+            null = free[:, None] * (eye - jpinv @ jp)
+            qd = qd + null @ _dls(jr @ null, vr - jr @ qd, 0.1)
+            # Joint-limit repulsion in what is left (it never moves the palm).
+            qd = qd + null @ (2.0 * push * free)
+            blocked = ((lo < 1e-3) & (qd < 0.0)) | ((hi < 1e-3) & (qd > 0.0))
+            if not blocked.any():
+                break
+            free = free * ~blocked
         # Do not drive a joint further into its limit.
-        qd = np.where((lo <= 0.0) & (qd < 0.0), 0.0, qd)
-        qd = np.where((hi <= 0.0) & (qd > 0.0), 0.0, qd)
+        qd = np.where((lo < 1e-3) & (qd < 0.0), 0.0, qd)
+        qd = np.where((hi < 1e-3) & (qd > 0.0), 0.0, qd)
         scale = np.max(np.abs(qd) / self.velocity_limits)
         if scale > 1.0:
             qd = qd / scale

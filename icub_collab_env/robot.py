@@ -329,7 +329,9 @@ class CartesianController:
     Each control step it computes a joint velocity that moves the palm toward a reference
     position (damped least squares), adds in the null space of the position task the velocity
     that turns the palm toward the reference orientation, then a joint-limit repulsion in the
-    remaining null space; scales the result to the joint velocity limits, and tracks it with a
+    remaining null space. Joints at a limit that the solution would drive further in are removed
+    from the Jacobians and the solution recomputed (active set). The result is scaled to the
+    joint velocity limits and tracked with a
     computed-torque PD law clipped to the motor torque limits. Gravity is compensated by the
     model (body ``gravcomp``), as the iCub's torque controllers do.
 

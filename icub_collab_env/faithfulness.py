@@ -208,6 +208,50 @@ def success_radius_coverage(seed_dir: str | Path, radius: float = 0.03) -> dict[
     return out
 
 
+def markdown_table(demos: dict[str, Any]) -> str:
+    """Format the output of :func:`compare` as the side-by-side Markdown table of ``docs/env.md``.
+
+    Parameters
+    ----------
+    demos : dict
+        Output of :func:`compare`.
+
+    Returns
+    -------
+    str
+        The table (min / median / max per cell).
+    """
+
+    def cell(s: dict[str, float], key: str, scale: float = 1.0, fmt: str = "{:.2f}") -> str:
+        vals = (s[f"{key}_min"], s[f"{key}_median"], s[f"{key}_max"])
+        return " / ".join(fmt.format(v * scale) for v in vals)
+
+    cols = (
+        "class | n rec / sim | duration s, rec | sim | path length cm, rec | sim | "
+        "initial dwell s, rec | sim | path / chord, rec | sim | end-point std cm, rec | sim"
+    )
+    lines = [f"| {cols} |", "|" + "---|" * 12]
+    for task, classes in demos.items():
+        for cls, s in classes.items():
+            r, m = s["recorded"], s["simulated"]
+            row = [
+                f"{task}/{cls}",
+                f"{int(r['n'])} / {int(m['n'])}",
+                cell(r, "duration_s"),
+                cell(m, "duration_s"),
+                cell(r, "path_length_m", 100, "{:.1f}"),
+                cell(m, "path_length_m", 100, "{:.1f}"),
+                cell(r, "dwell_s"),
+                cell(m, "dwell_s"),
+                cell(r, "straightness"),
+                cell(m, "straightness"),
+                f"{r['end_std_m'] * 100:.2f}",
+                f"{m['end_std_m'] * 100:.2f}",
+            ]
+            lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: _jsonable(v) for k, v in obj.items() if not isinstance(v, np.ndarray)}
@@ -229,6 +273,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--skip-ik", action="store_true")
     parser.add_argument("--json", help="also write the figures to this file")
+    parser.add_argument(
+        "--markdown", action="store_true", help="print the side-by-side table instead of JSON"
+    )
     args = parser.parse_args(argv)
     out: dict[str, Any] = {}
     if not args.skip_ik:
@@ -236,7 +283,7 @@ def main(argv: list[str] | None = None) -> None:
     out["success_radius_coverage"] = success_radius_coverage(args.seed_data)
     out["demos"] = compare(args.seed_data, n_per_target=args.n, seed=args.seed)
     text = json.dumps(out, indent=2)
-    print(text)
+    print(markdown_table(out["demos"]) if args.markdown else text)
     if args.json:
         Path(args.json).write_text(text + "\n")
 

@@ -15,7 +15,6 @@ import shutil
 import sys
 import tempfile
 import time
-import types
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -27,21 +26,6 @@ from tqdm import tqdm
 
 import icub_collab_env
 from icub_collab_env import model as icub_model
-
-
-def _allow_reference_without_imageio() -> bool:
-    """Let Gymnasium's MuJoCo envs import when ``imageio`` (their render-only extra) is absent.
-
-    ``gymnasium.envs.mujoco`` imports ``imageio`` at module level only to save rendered frames;
-    stepping never uses it. Without the ``gymnasium[mujoco]`` extra we register an empty stand-in
-    module so that the unmodified reference env can be timed. Returns True if it did so.
-    """
-    try:
-        import imageio  # noqa: F401
-    except ImportError:
-        sys.modules["imageio"] = types.ModuleType("imageio")
-        return True
-    return False
 
 
 def steps_per_second(env_id: str, n_steps: int, seed: int, desc: str) -> float:
@@ -87,7 +71,6 @@ def main() -> None:
     parser.add_argument("--json", help="write the figures to this JSON file")
     args = parser.parse_args()
 
-    stub = _allow_reference_without_imageio()
     warm, cold = build_times()
     rate = steps_per_second(args.env, args.steps, args.seed, args.env)
     ref = steps_per_second(args.reference, args.steps, args.seed, args.reference)
@@ -100,7 +83,6 @@ def main() -> None:
         "model_build_s": round(warm, 4),
         "model_build_cold_s": round(cold, 3),
         "steps": args.steps,
-        "reference_imageio_stub": stub,
         "machine": {
             "python": platform.python_version(),
             "platform": platform.platform(),

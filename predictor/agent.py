@@ -378,6 +378,8 @@ class ProMPAgent:
         self._armed = False
         self._quiet = 0
         self._ref_t: NDArray[np.float64] | None = None
+        self._times: list[float] = []
+        self._samples: list[NDArray[np.float64]] = []
 
     def _sample(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
         lay = self.layout
@@ -430,6 +432,8 @@ class ProMPAgent:
             if t > self._last_t:
                 self._last_t = t
                 y = self._sample(obs)
+                self._times.append(t)
+                self._samples.append(y)
                 self._n_guided += 1
                 if released or self._n_guided % self.recognise_every == 0:
                     state = self.predictor.update(t, y)
@@ -443,8 +447,8 @@ class ProMPAgent:
             return np.zeros(n_act, dtype=np.float32)
         return self._track(obs, t, n_act)
 
-    def _on_release(self, obs: NDArray[np.float64], t: float) -> None:
-        self.release_time_ = t
+    def _decide(self) -> tuple[str | None, Prediction | None]:
+        """Task to execute and its predicted continuation at the release (None: stall)."""
         if self.recognition_ is None:  # released before the first sample was recognised
             self.recognition_ = self.model.recognise_from_stats(
                 self.predictor.stats(), self.predictor.dims
@@ -452,11 +456,17 @@ class ProMPAgent:
         decision = self.predictor.decision
         if decision == UNDECIDED:
             if self.undecided == "stall":
-                self.phase = "stalled"
-                return
+                return None, None
             decision = self.recognition_.map_task
+        return decision, self.predictor.predict(self.n_points, task=decision)
+
+    def _on_release(self, obs: NDArray[np.float64], t: float) -> None:
+        self.release_time_ = t
+        decision, pred = self._decide()
+        if decision is None:
+            self.phase = "stalled"
+            return
         self.task_ = decision
-        pred = self.predictor.predict(self.n_points, task=decision)
         self.prediction_ = pred
         times = np.asarray(pred.times, dtype=float)
         mean = np.asarray(pred.mean, dtype=float)

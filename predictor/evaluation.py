@@ -440,7 +440,7 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 #: Agent names understood by :func:`make_agent`.
-AGENTS = ("promp", "oracle", "hold", "extrapolate", "nearest", "rl")
+AGENTS = ("promp", "oracle", "hold", "extrapolate", "nearest", "promp_true_duration", "rl")
 
 
 def load_sb3(path: str, algo: str = "PPO") -> Any:
@@ -500,8 +500,9 @@ def make_agent(
 
     Parameters
     ----------
-    name : {"promp", "oracle", "hold", "extrapolate", "nearest", "rl"}
-        Agent name.
+    name : {"promp", "oracle", "hold", "extrapolate", "nearest", "promp_true_duration", "rl"}
+        Agent name (``promp_true_duration``: the ProMP agent told the true duration, a
+        ceiling that reads ``info``).
     env : gymnasium.Env
         The env (its ``max_hand_speed`` and, for ``nearest``, its scene layout are used).
     model : IntentionModel, optional
@@ -524,18 +525,27 @@ def make_agent(
         For an unknown name or a missing model.
     """
     from .agent import ProMPAgent
-    from .references import ExtrapolateAgent, HoldAgent, NearestAgent, OracleAgent
+    from .references import (
+        ExtrapolateAgent,
+        HoldAgent,
+        NearestAgent,
+        OracleAgent,
+        ProMPTrueDurationAgent,
+    )
 
     kw = dict(agent_kwargs or {})
     u = env.unwrapped
     if name != "rl":
         kw.setdefault("max_hand_speed", float(u.max_hand_speed))
-    if name == "promp":
+    if name in ("promp", "promp_true_duration"):
         if model is None:
-            raise ValueError("agent 'promp' needs a fitted model (--model MODEL)")
+            raise ValueError(f"agent {name!r} needs a fitted model (--model MODEL)")
         kw.setdefault("max_hand_rot_speed", float(u.max_hand_rot_speed))
+        if name == "promp_true_duration":
+            return ProMPTrueDurationAgent(model, **kw)
         return ProMPAgent(model, **kw)
     if name == "oracle":
+        kw.setdefault("max_hand_rot_speed", float(u.max_hand_rot_speed))
         return OracleAgent(**kw)
     if name == "hold":
         return HoldAgent(**kw)

@@ -11,6 +11,8 @@ the hand, then, from the release on (the contact flag drops), a Cartesian palm c
   target's goal point from the release state. It is the ceiling, not a competitor.
 - :class:`HoldAgent` stops where the person let go.
 - :class:`ExtrapolateAgent` continues the release velocity for a fixed horizon, then stops.
+- :class:`ProMPTrueDurationAgent` is the ProMP agent told the person's true movement duration
+  (it reads ``info`` too): the ceiling of the ProMP agent when the duration is known.
 - :class:`NearestAgent` heads to the target whose direction from the hand is closest to the
   direction of motion at the release. It knows where the targets are (the scene layout, as
   the robot does) but not which one the person meant.
@@ -18,13 +20,15 @@ the hand, then, from the release on (the contact flag drops), a Cartesian palm c
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .agent import ObsLayout, track_path
+from .agent import ObsLayout, ProMPAgent, quat_error_world, saturate, track_path
+from .duration import detect_onset
 
 __all__ = [
     "REFERENCE_AGENTS",
@@ -32,6 +36,7 @@ __all__ = [
     "HoldAgent",
     "NearestAgent",
     "OracleAgent",
+    "ProMPTrueDurationAgent",
     "ReleaseAgent",
     "min_jerk_path",
 ]
@@ -171,7 +176,13 @@ class ReleaseAgent:
             self.release_time_ = t
             self.plan(obs, t)
         action[:3] = self.command(obs, t)
+        if n_act == 6:
+            action[3:] = self.orientation_command(obs, t)
         return action.astype(np.float32)
+
+    def orientation_command(self, obs: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+        """Palm angular velocity command (3,) in [-1, 1] after the release (default: hold)."""
+        return np.zeros(3)
 
     def predict(
         self,
@@ -253,7 +264,8 @@ class OracleAgent(ReleaseAgent):
     """Knows the intended target: minimum-jerk reach to its goal point from the release state.
 
     The only agent that reads ``info`` (``info["target_position"]``, the goal the env scores
-    against, and ``info["target_name"]``). It is a ceiling for the others, not a competitor.
+    against, ``info["target_name"]`` and, for ``sorting``, ``info["target_quat"]``, toward which
+    it turns the palm). It is a ceiling for the others, not a competitor.
 
     Parameters
     ----------
@@ -265,11 +277,27 @@ class OracleAgent(ReleaseAgent):
 
     uses_info = True
 
-    def __init__(self, speed_fraction: float = 0.8, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        speed_fraction: float = 0.8,
+        rot_gain: float = 5.0,
+        max_hand_rot_speed: float = 2.0,
+        **kwargs: Any,
+    ) -> None:
         self.speed_fraction = float(speed_fraction)
+        self.rot_gain = float(rot_gain)
+        self.max_hand_rot_speed = float(max_hand_rot_speed)
         self._goal: NDArray[np.float64] | None = None
+        self._goal_quat: NDArray[np.float64] | None = None
         self._goal_name: str | None = None
         super().__init__(**kwargs)
+
+    def orientation_command(self, obs: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+        """Turn the palm toward the true goal orientation (``sorting``)."""
+        if self._goal_quat is None:
+            return np.zeros(3)
+        err = quat_error_world(self._goal_quat, obs[self.layout.palm_quat])
+        return saturate(self.rot_gain * err / self.max_hand_rot_speed)
 
     def observe_info(self, info: Mapping[str, Any]) -> None:
         """Read the true target from ``info`` (called by the evaluation loop).
@@ -281,6 +309,8 @@ class OracleAgent(ReleaseAgent):
         """
         self._goal = np.asarray(info["target_position"], dtype=float).copy()
         self._goal_name = str(info["target_name"])
+        if "target_quat" in info:
+            self._goal_quat = np.asarray(info["target_quat"], dtype=float).copy()
 
     def plan(self, obs: NDArray[np.float64], t: float) -> None:
         """Plan the minimum-jerk reach to the true goal."""
@@ -359,3 +389,60 @@ class NearestAgent(ReleaseAgent):
 
 #: Names of the reference agents, in table order.
 REFERENCE_AGENTS = ("oracle", "hold", "extrapolate", "nearest")
+
+
+class ProMPTrueDurationAgent(ProMPAgent):
+    """The ProMP agent told the true movement duration: a ceiling, not a competitor.
+
+    Identical to :class:`~predictor.agent.ProMPAgent` except at the release, where the task is
+    recognised and the continuation predicted with the duration fixed to the person's actual
+    one (from ``info["movement_end_time"]``, the end of the person's planned movement, plus
+    the settling time the demonstrations were recorded with, minus the detected onset) instead
+    of the estimated one. It reads ``info`` (``uses_info = True``), like the oracle, and shows
+    how much of the ProMP agent's gap to the oracle is the duration estimate.
+
+    Parameters
+    ----------
+    model : IntentionModel
+        The fitted model.
+    settle_s : float
+        Time (s) the demonstrations go on after the planned movement ends
+        (``icub_collab_env.faithfulness.SETTLE_S``).
+    **kwargs
+        See :class:`~predictor.agent.ProMPAgent`.
+    """
+
+    uses_info = True
+
+    def __init__(self, model: Any, settle_s: float = 0.1, **kwargs: Any) -> None:
+        self.settle_s = float(settle_s)
+        self._end_time: float | None = None
+        super().__init__(model, **kwargs)
+
+    def observe_info(self, info: Mapping[str, Any]) -> None:
+        """Read the end time of the person's planned movement.
+
+        Parameters
+        ----------
+        info : mapping
+            The env's ``info``.
+        """
+        self._end_time = float(info["movement_end_time"])
+
+    def _decide(self) -> tuple[str | None, Any]:
+        if self._end_time is None:
+            raise RuntimeError("ProMPTrueDurationAgent needs observe_info(info) before the release")
+        t = np.asarray(self._times)
+        y = np.asarray(self._samples)
+        m = self.model
+        onset = 0.0
+        if m.onset_threshold is not None:
+            od = [d for d in m.onset_dims if d < y.shape[1]]
+            found = detect_onset(t - t[0], y[:, od], m.onset_threshold)
+            onset = 0.0 if found is None else found
+        true = max(self._end_time + self.settle_s - t[0] - onset, float(t[-1] - t[0] - onset), 0.05)
+        fixed = copy.copy(m)
+        fixed.grid_ = np.array([true])
+        pred = fixed.predict(t, y, n_points=self.n_points)
+        self.recognition_ = pred.recognition
+        return pred.task, pred

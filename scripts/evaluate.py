@@ -7,8 +7,9 @@ fraction) and reports success rate, goal error (median, 90th percentile, mm), re
 rate, stall rate, time to reach the goal and per-step agent latency.
 
 Agents: ``promp`` (needs ``--model``, an npz from ``fit_promps.py``), the references
-``oracle`` (told the true target: the ceiling), ``hold``, ``extrapolate``, ``nearest``;
-``all`` is promp plus the four references. ``rl`` loads a stable-baselines3 model:
+``oracle`` (told the true target: the ceiling), ``hold``, ``extrapolate``, ``nearest``, and
+``promp_true_duration`` (the ProMP agent told the person's true duration: its ceiling); ``all``
+is promp plus these five. ``rl`` loads a stable-baselines3 model:
 ``--agent rl --model PATH.zip --algo PPO``.
 
 Writes ``--json OUT`` (a list of rows keyed env, agent, release, episodes, success_pct,
@@ -58,7 +59,7 @@ def parse_agents(text: str) -> list[str]:
     names: list[str] = []
     for a in (x.strip() for x in text.split(",") if x.strip()):
         if a == "all":
-            names += ["promp", *REFERENCE_AGENTS]
+            names += ["promp", *REFERENCE_AGENTS, "promp_true_duration"]
         elif a in AGENTS:
             names.append(a)
         else:
@@ -92,7 +93,7 @@ def run(
     cfg = load_config(config, env_id)
     env = make_env(env_id)
     model = None
-    if "promp" in agents:
+    if "promp" in agents or "promp_true_duration" in agents:
         if model_path is None:
             raise ValueError("--agent promp needs --model MODEL.npz (from fit_promps.py)")
         from predictor.serialization import load_model
@@ -105,8 +106,9 @@ def run(
                 cfg["agent"]["features"] = feats
     built = {}
     for name in agents:
-        kwargs = dict(cfg["agent"]) if name == "promp" else dict(cfg["references"].get(name, {}))
-        if name == "promp":
+        promp_like = name in ("promp", "promp_true_duration")
+        kwargs = dict(cfg["agent"]) if promp_like else dict(cfg["references"].get(name, {}))
+        if promp_like:
             kwargs.setdefault("features", cfg["features"])
         built[name] = make_agent(
             name, env, model=model, agent_kwargs=kwargs, rl_path=model_path, rl_algo=algo

@@ -46,6 +46,23 @@ def features_of(rec, features) -> np.ndarray:
     return np.hstack(parts)
 
 
+def from_npz(data: Path, features) -> tuple[dict, dict]:
+    """Demonstrations per target from ``demos.npz`` and ``index.csv`` of ``collect_demos.py``."""
+    import csv
+
+    arrays = np.load(data / "demos.npz")
+    keys = {"position": "hand", "wrench": "wrench", "quat": "quat"}
+    demos: dict[str, list] = {}
+    times: dict[str, list] = {}
+    with open(data / "index.csv") as fh:
+        for row in csv.DictReader(fh):
+            i, target = row["i"], row["target"]
+            cols = [arrays[f"{keys[f]}_{i}"] for f in features]
+            demos.setdefault(target, []).append(np.hstack(cols))
+            times.setdefault(target, []).append(arrays[f"time_{i}"])
+    return demos, times
+
+
 def fit(data: Path, out: Path, env_id: str | None = None, config: Path | None = None) -> dict:
     """Fit and save the model; return its description."""
     data, out = Path(data), Path(out)
@@ -54,9 +71,13 @@ def fit(data: Path, out: Path, env_id: str | None = None, config: Path | None = 
     env_id = env_id or meta.get("env") or "icub_collab_env/Heights-v0"
     cfg = load_config(str(config) if config else None, env_id)
     t0 = time.perf_counter()
-    dataset = load_dataset(data)
-    demos = {k: [features_of(r, cfg["features"]) for r in v] for k, v in dataset.items()}
-    times = {k: [r.time for r in v] for k, v in dataset.items()}
+    if "quat" in cfg["features"] and (data / "demos.npz").is_file():
+        # the 13-column records carry no orientation: read collect_demos.py's full states
+        demos, times = from_npz(data, cfg["features"])
+    else:
+        dataset = load_dataset(data)
+        demos = {k: [features_of(r, cfg["features"]) for r in v] for k, v in dataset.items()}
+        times = {k: [r.time for r in v] for k, v in dataset.items()}
     model = IntentionModel(**cfg["model"]).fit(demos, times)
     out.parent.mkdir(parents=True, exist_ok=True)
     save_model(model, out)

@@ -30,5 +30,15 @@ icub_collab_env/Heights-v0:
 icub_collab_env/FLT-v0:
   <<: *defaults
 
+# Sorting: the drop gesture turns the hand, so the model also sees the palm quaternion
+# (w x y z, 4 more dimensions) and the agent tracks the predicted orientation too.
 icub_collab_env/Sorting-v0:
   <<: *defaults
+  features: [position, quat]
+  model:
+    n_basis: 12
+    noise: [1.0e-5, 1.0e-5, 1.0e-5, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]
+    duration_method: bayes
+    onset_threshold: 0.005
+    onset_prior: true
+    relative_to_start: true

@@ -165,3 +165,40 @@ def test_bad_arguments(heights_model):
         ProMPAgent(heights_model, features=("velocity",))
     with pytest.raises(ValueError, match="gain"):
         ProMPAgent(heights_model, gain=-1.0)
+
+
+def test_true_duration_ceiling_reads_info_and_reaches(flt_model):
+    from predictor.evaluation import make_agent
+
+    env = gym.make(FLT)
+    agent = make_agent("promp_true_duration", env, model=flt_model)
+    assert agent.uses_info
+    res = run_episode(env, agent, 7, {"target": "top", "release_fraction": 0.4})
+    assert res.chosen == "top" and res.success
+    with pytest.raises(RuntimeError, match="observe_info"):
+        fresh = make_agent("promp_true_duration", env, model=flt_model)
+        run_episode(env, type("NoInfo", (), {"predict": fresh.predict, "reset": fresh.reset})(), 7)
+
+
+def test_sorting_agent_tracks_orientation():
+    """Position + quaternion model: the agent turns the hand to the predicted drop gesture."""
+    from icub_collab_env.faithfulness import simulate_demos
+    from predictor.recognition import IntentionModel
+
+    from .conftest import PARAMS
+
+    demos = simulate_demos(SORTING, 6, seed=2000)
+    names = ["front", "left"]
+    ys = {
+        n: [np.hstack([d["hand"], d["quat"]]) for d in demos if d["target_name"] == n]
+        for n in names
+    }
+    ts = {n: [d["time"] for d in demos if d["target_name"] == n] for n in names}
+    params = dict(PARAMS, noise=[1e-5] * 3 + [1e-4] * 4)
+    model = IntentionModel(**params).fit(ys, ts)
+    env = gym.make(SORTING)
+    agent = ProMPAgent(model, features=("position", "quat"))
+    res = run_episode(env, agent, 3, {"target": "left", "release_fraction": 0.4}, record=True)
+    assert res.chosen == "left" and res.success
+    assert res.orientation_error_deg < 15
+    assert np.abs(np.array(res.actions)[:, 3:]).max() > 0.05

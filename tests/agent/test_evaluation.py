@@ -167,7 +167,8 @@ def test_pipeline_tiny(tmp_path):
         assert (out / name).is_file(), name
     assert len(list((out / "demos" / "front").glob("record*.txt"))) == 3
     rows = json.loads((out / "results.json").read_text())
-    check_rows(rows, ["promp", "oracle", "hold", "extrapolate", "nearest"], [0.4], 3)
+    agents = ["promp", "oracle", "hold", "extrapolate", "nearest", "promp_true_duration"]
+    check_rows(rows, agents, [0.4], 3)
     meta = json.loads((out / "pipeline.json").read_text())
     assert meta["seed"] == 0 and meta["eval_seed"] == 10_000
     assert str(out.resolve()) in stdout

@@ -13,32 +13,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from predictor.io import Recording, load_recordings, save_record
+
 #: Distance (m) the hand must leave its start point by to end the initial dwell.
 DWELL_THRESHOLD = 0.005
-
-
-def read_record(path: str | Path) -> NDArray[np.float64]:
-    """Read one ``record<k>.txt`` file.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The file.
-
-    Returns
-    -------
-    numpy.ndarray, shape (n_samples, 13)
-        The raw columns.
-
-    Raises
-    ------
-    ValueError
-        If the file does not have 13 columns.
-    """
-    data = np.loadtxt(path, ndmin=2)
-    if data.shape[1] != 13:
-        raise ValueError(f"{path}: expected 13 columns, got {data.shape[1]}")
-    return data
 
 
 def write_record(
@@ -46,8 +24,8 @@ def write_record(
     time: NDArray[np.float64],
     hand: NDArray[np.float64],
     wrench: NDArray[np.float64],
-) -> None:
-    """Write a demonstration in the 2017 13-column layout.
+) -> Path:
+    """Write a demonstration in the 2017 13-column layout (see :func:`predictor.io.save_record`).
 
     Parameters
     ----------
@@ -60,38 +38,24 @@ def write_record(
     wrench : numpy.ndarray, shape (n_samples, 6)
         Force (N) and moment (N m) at the hand.
 
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+
     Raises
     ------
     ValueError
         If the shapes disagree.
     """
     time = np.asarray(time, dtype=float)
-    hand = np.asarray(hand, dtype=float)
-    wrench = np.asarray(wrench, dtype=float)
-    n = time.shape[0]
-    if hand.shape != (n, 3) or wrench.shape != (n, 6):
-        raise ValueError(
-            f"expected hand (n, 3) and wrench (n, 6) with n={n}, got {hand.shape}, {wrench.shape}"
-        )
-    device = np.column_stack([-(hand[:, 0] + 0.3), -(hand[:, 1] + 0.1), hand[:, 2] - 0.1])
-    table = np.column_stack([time, device, wrench, hand])
-    np.savetxt(path, table, fmt="%.6f")
-
-
-def hand_positions(record: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the hand positions (root frame) of a record.
-
-    Parameters
-    ----------
-    record : numpy.ndarray, shape (n_samples, 13)
-        A record as read by :func:`read_record`.
-
-    Returns
-    -------
-    numpy.ndarray, shape (n_samples, 3)
-        Columns 11-13.
-    """
-    return record[:, 10:13]
+    recording = Recording(
+        time=time,
+        position=np.asarray(hand, dtype=float),
+        wrench=np.asarray(wrench, dtype=float),
+        wrench_valid=np.ones(time.shape[0], dtype=bool),
+    )
+    return save_record(path, recording)
 
 
 def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, float]:
@@ -157,7 +121,7 @@ def summarise(trajectories: Iterable[NDArray[np.float64]], dt: float = 0.01) -> 
 
 
 def load_class(folder: str | Path) -> list[NDArray[np.float64]]:
-    """Read the hand trajectories of every ``record<k>.txt`` under a folder (recursively).
+    """Read the hand trajectories of every recording below a folder (any depth).
 
     Parameters
     ----------
@@ -167,7 +131,6 @@ def load_class(folder: str | Path) -> list[NDArray[np.float64]]:
     Returns
     -------
     list of numpy.ndarray, each shape (n_samples, 3)
-        Hand positions in the root frame, sorted by path.
+        Hand positions in the root frame, in the order of :func:`predictor.io.find_recordings`.
     """
-    files = sorted(Path(folder).rglob("record*.txt"))
-    return [hand_positions(read_record(f)) for f in files]
+    return [rec.position for rec in load_recordings(folder)]

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from icub_collab_env.records import hand_positions, read_record, write_record
+from icub_collab_env.records import write_record
+from predictor.io import load_record
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -16,12 +17,13 @@ def test_record_round_trip(tmp_path):
     hand = np.random.default_rng(0).normal(size=(5, 3))
     wrench = np.random.default_rng(1).normal(size=(5, 6))
     write_record(tmp_path / "record1.txt", t, hand, wrench)
-    rec = read_record(tmp_path / "record1.txt")
-    assert rec.shape == (5, 13)
-    np.testing.assert_allclose(hand_positions(rec), hand, atol=1e-6)
+    raw = np.loadtxt(tmp_path / "record1.txt")
+    assert raw.shape == (5, 13)
+    rec = load_record(tmp_path / "record1.txt")
+    np.testing.assert_allclose(rec.position, hand, atol=1e-6)
     # Columns 2-4: the haptic device frame of the 2017 software.
-    np.testing.assert_allclose(rec[:, 1], -(hand[:, 0] + 0.3), atol=2e-6)
-    np.testing.assert_allclose(rec[:, 4:10], wrench, atol=1e-6)
+    np.testing.assert_allclose(raw[:, 1], -(hand[:, 0] + 0.3), atol=2e-6)
+    np.testing.assert_allclose(rec.wrench, wrench, atol=1e-6)
 
 
 def test_record_demos_script(tmp_path):
@@ -31,9 +33,10 @@ def test_record_demos_script(tmp_path):
     files = sorted((tmp_path / "FLT").glob("record*.txt"))
     assert len(files) == 3
     for f in files:
-        rec = read_record(f)
-        assert rec.shape[1] == 13 and 40 < len(rec) < 200
-        np.testing.assert_allclose(np.diff(rec[:, 0]), 0.01, atol=1e-6)
+        assert np.loadtxt(f).shape[1] == 13
+        rec = load_record(f)
+        assert 40 < rec.n_samples < 200
+        np.testing.assert_allclose(np.diff(rec.time), 0.01, atol=1e-6)
     demos = np.load(tmp_path / "FLT" / "demos.npz")
     assert demos["qpos_1"].shape[1] == 7
     assert (tmp_path / "FLT" / "index.csv").read_text().startswith("k,target,style,seed")

@@ -48,13 +48,14 @@ METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "best")
 
 
 CHOSEN: dict[str, list[str]] = {}
+INNER_FOLDS = 10
 
 
 def make_model(method: str):
     if method == "2017":
         return Baseline2017(n_basis=5, noise=1e-5)
     if method == "best":
-        return SelectedModel(BEST_CANDIDATES, n_folds=3, fractions=(0.3,), windows=(0.5,))
+        return SelectedModel(BEST_CANDIDATES, n_folds=INNER_FOLDS, fractions=(0.3,), windows=(0.5,))
     if method == "onset":
         return IntentionModel(**BEST_CANDIDATES[0])
     if method in ("mean", "ml", "distance", "model", "bayes"):
@@ -150,6 +151,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
 
 
 def main(argv=None):
+    global INNER_FOLDS
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -160,8 +162,11 @@ def main(argv=None):
     ap.add_argument("--window-s", default="0.3,0.5,0.8", help="observed windows in seconds")
     ap.add_argument("--methods", default=",".join(METHODS), help=f"comma separated, from {METHODS}")
     ap.add_argument("--json", type=Path, help="write the rows to this JSON file")
+    ap.add_argument("--inner-folds", type=int, default=INNER_FOLDS,
+                    help="folds of the inner cross-validation of the 'best' method")  # fmt: skip
     ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
     args = ap.parse_args(argv)
+    INNER_FOLDS = args.inner_folds
     methods = [m for m in args.methods.split(",") if m]
     for m in methods:
         if m not in METHODS:

@@ -527,7 +527,7 @@ class IntentionModel:
         if longest is None:
             longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
             self._longest = longest
-        if tt[-1] - tt[0] > 3.0 * longest:
+        if tt[-1] - tt[0] > longest:
             raise ValueError(
                 f"the observed block lasts {tt[-1] - tt[0]:.3g} s, longer than any training "
                 f"demonstration can explain (longest {longest:.3g} s)"

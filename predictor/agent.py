@@ -21,7 +21,7 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,6 +32,7 @@ from .online import UNDECIDED, IntentionPredictor
 from .recognition import IntentionModel, Prediction
 
 __all__ = [
+    "END_POINTS",
     "FEATURES",
     "RELEASE_DETECTORS",
     "UNDECIDED_POLICIES",
@@ -45,6 +46,8 @@ __all__ = [
 FEATURES = ("position", "wrench", "quat")
 #: What the agent does at the release when the predictor has not committed.
 UNDECIDED_POLICIES = ("commit", "stall")
+#: Where the executed continuation ends.
+END_POINTS = ("predicted", "demos")
 #: How the agent detects the release.
 RELEASE_DETECTORS = ("contact", "wrench")
 
@@ -269,6 +272,17 @@ class ProMPAgent:
         Consecutive quiet steps of the wrench detector.
     duration_scale : float
         Multiplies the predicted remaining time (1 keeps the ProMP's time modulation).
+    end_point : {"predicted", "demos"}
+        Where the executed continuation ends: at the ProMP's predicted end point (the
+        conditioned posterior's goal, i.e. where this person would have stopped), or at the
+        mean end point of the task's demonstrations (``goal_points``): the targets are fixed
+        objects, and the demonstrations show where they are. With ``"demos"`` the predicted
+        path is bent toward that point along a minimum-jerk ramp (a via-point at phase 1).
+    goal_points : mapping of str to array-like of shape (3,), optional
+        Mean demonstrated end point (root frame, m) per task; needed by ``end_point="demos"``
+        (``scripts/fit_promps.py`` stores them in the model's ``.json`` description).
+    layout : ObsLayout, optional
+        Observation layout (default the env's v0 layout).
 
     Attributes
     ----------
@@ -309,6 +323,8 @@ class ProMPAgent:
         force_off: float = 0.3,
         off_steps: int = 5,
         duration_scale: float = 1.0,
+        end_point: str = "predicted",
+        goal_points: Mapping[str, ArrayLike] | None = None,
         layout: ObsLayout | None = None,
     ) -> None:
         if undecided not in UNDECIDED_POLICIES:
@@ -336,6 +352,14 @@ class ProMPAgent:
             raise ValueError(
                 f"recognise_every must be >= 1 and n_points >= 2, got {recognise_every}, {n_points}"
             )
+        if end_point not in END_POINTS:
+            raise ValueError(f"end_point must be one of {END_POINTS}, got {end_point!r}")
+        if end_point == "demos":
+            missing = [k for k in model.tasks_ if goal_points is None or k not in goal_points]
+            if missing:
+                raise ValueError(
+                    f"end_point='demos' needs goal_points for every task; missing {missing}"
+                )
         if not duration_scale > 0:
             raise ValueError(f"duration_scale must be > 0, got {duration_scale!r}")
         self.model = model
@@ -354,6 +378,12 @@ class ProMPAgent:
         self.force_off = float(force_off)
         self.off_steps = int(off_steps)
         self.duration_scale = float(duration_scale)
+        self.end_point = end_point
+        self.goal_points = (
+            None
+            if goal_points is None
+            else {k: np.asarray(v, dtype=float).reshape(3) for k, v in goal_points.items()}
+        )
         self.layout = ObsLayout() if layout is None else layout
         offsets, start = {}, 0
         for f in features:
@@ -476,6 +506,10 @@ class ProMPAgent:
         fade = 1.0 - (times - times[0]) / span
         pos = mean[:, self._offsets["position"]]
         pos = pos + fade[:, None] * (obs[self.layout.palm_pos] - pos[0])
+        if self.end_point == "demos":
+            tau = 1.0 - fade
+            ramp = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+            pos = pos + ramp[:, None] * (self.goal_points[decision] - pos[-1])
         # time-scaled by the estimated duration; duration_scale stretches the remaining time
         ref_t = t + (times - times[0]) * self.duration_scale
         self._ref_t = ref_t

@@ -31,6 +31,7 @@ __all__ = [
     "make_agent",
     "make_env",
     "markdown_table",
+    "recognise_recordings",
     "results_to_dicts",
     "run_episode",
     "task_spec",
@@ -597,3 +598,64 @@ def load_config(path: str | None, env_id: str) -> dict[str, Any]:
     for key in ("model", "agent", "references"):
         cfg[key] = dict(cfg.get(key) or {})
     return cfg
+
+
+def recognise_recordings(
+    model: Any,
+    dataset: dict[str, Sequence[Any]],
+    fractions: Sequence[float],
+    features: Sequence[str] = ("position",),
+) -> list[dict[str, Any]]:
+    """Recognition and end-point error of a model on recorded demonstrations (transfer check).
+
+    Each recording of each task is observed up to a fraction of its samples (the 2017
+    protocol) and the model's MAP task and predicted end point are compared with the truth.
+    With a model fitted on env demonstrations and the recordings of ``../shared/seed-data``,
+    this says whether the simulated person moves like the real ones.
+
+    Parameters
+    ----------
+    model : IntentionModel
+        A fitted model whose tasks are the dataset's task names.
+    dataset : dict of str to sequence of predictor.io.Recording
+        Recordings per task (``predictor.io.load_dataset``).
+    fractions : sequence of float
+        Observed fractions in (0, 1).
+    features : sequence of str
+        Model dimensions (``position`` and optionally ``wrench``).
+
+    Returns
+    -------
+    list of dict
+        Per fraction: ``observed``, ``n_tests``, ``recognition_pct``, ``endpoint_median_mm``
+        and ``recognition_by_task_pct``.
+    """
+    missing = [k for k in dataset if k not in model.tasks_]
+    if missing:
+        raise ValueError(f"tasks {missing} are not among the model's tasks {model.tasks_}")
+    rows = []
+    for frac in fractions:
+        hits, ends, by_task = [], [], {}
+        for task, recs in dataset.items():
+            for rec in recs:
+                cols = [rec.position] + ([rec.wrench] if "wrench" in features else [])
+                y = np.hstack(cols)
+                n = max(int(round(frac * len(rec.time))), 2)
+                if n >= len(rec.time) - 1:
+                    continue
+                pred = model.predict(rec.time[:n], y[:n])
+                hits.append(pred.task == task)
+                by_task.setdefault(task, []).append(pred.task == task)
+                ends.append(float(np.linalg.norm(pred.goal_mean[:3] - rec.position[-1])))
+        rows.append(
+            {
+                "observed": float(frac),
+                "n_tests": len(hits),
+                "recognition_pct": _r(100.0 * np.mean(hits), 1),
+                "endpoint_median_mm": _r(1e3 * np.median(ends), 1),
+                "recognition_by_task_pct": {
+                    k: _r(100.0 * np.mean(v), 1) for k, v in by_task.items()
+                },
+            }
+        )
+    return rows

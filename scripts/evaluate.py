@@ -78,6 +78,23 @@ def parse_releases(text: str) -> list[float]:
     return vals
 
 
+def promp_config(cfg: dict, model_path: str | Path) -> dict:
+    """Complete ``cfg`` (in place) with the features and goal points of a fitted model.
+
+    The model's ``.json`` description (written by ``fit_promps.py``) gives the features it was
+    fitted on and, for ``end_point: demos``, the mean demonstrated end point per task.
+    """
+    side = Path(model_path).with_suffix(".json")
+    desc = json.loads(side.read_text()) if side.is_file() else {}
+    if desc.get("features"):
+        cfg["features"] = list(desc["features"])
+    if cfg["agent"].get("end_point") == "demos":
+        if "goal_points" not in desc:
+            raise ValueError(f"end_point 'demos' needs goal_points in {side} (fit_promps.py)")
+        cfg["agent"]["goal_points"] = desc["goal_points"]
+    return cfg
+
+
 def run(
     env_id: str,
     agents: list[str],
@@ -99,11 +116,7 @@ def run(
         from predictor.serialization import load_model
 
         model = load_model(model_path)
-        side = Path(model_path).with_suffix(".json")
-        if side.is_file():
-            feats = json.loads(side.read_text()).get("features")
-            if feats and list(feats) != list(cfg["features"]):
-                cfg["agent"]["features"] = feats
+        promp_config(cfg, model_path)
     built = {}
     for name in agents:
         promp_like = name in ("promp", "promp_true_duration")
@@ -116,6 +129,37 @@ def run(
     results = evaluate(env, built, releases, episodes, seed=seed, progress=progress)
     env.close()
     return summarise(results), results
+
+
+def transfer(args: argparse.Namespace, ap: argparse.ArgumentParser) -> list[dict]:
+    """Score a model on recorded demonstrations (the ``--recordings`` mode)."""
+    from predictor.evaluation import recognise_recordings
+    from predictor.io import load_dataset
+    from predictor.serialization import load_model
+
+    if not args.model:
+        ap.error("--recordings needs --model MODEL.npz")
+    try:
+        fractions = parse_releases(args.release)
+    except ValueError as exc:
+        ap.error(str(exc))
+    model = load_model(args.model)
+    side = Path(args.model).with_suffix(".json")
+    feats = json.loads(side.read_text()).get("features", ["position"]) if side.is_file() else None
+    rows = []
+    for folder in args.recordings.split(","):
+        data = load_dataset(folder)
+        for r in recognise_recordings(model, data, fractions, feats or ("position",)):
+            rows.append({"dataset": str(folder), "model": args.model, **r})
+    for r in rows:
+        print(
+            f"{r['dataset']}: observed {r['observed']:.2f}, {r['n_tests']} tests, recognition "
+            f"{r['recognition_pct']} %, end point {r['endpoint_median_mm']} mm (median)"
+        )
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(rows, indent=1) + "\n")
+    return rows
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
@@ -135,8 +179,16 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--seed", type=int, default=100, help="seed of the first episode")
     ap.add_argument("--config", default=str(DEFAULT_CONFIG), help="YAML config keyed by env id")
     ap.add_argument("--json", type=Path, help="write the summary rows here")
+    ap.add_argument(
+        "--recordings",
+        help="transfer check: score --model on recorded demonstrations instead of env episodes "
+        "(a folder with one sub-folder per task, e.g. ../shared/seed-data/heights); --release "
+        "gives the observed fractions",
+    )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
+    if args.recordings:
+        return transfer(args, ap)
     try:
         envs = [resolve_env(e.strip()) for e in args.env.split(",") if e.strip()]
         agents = parse_agents(args.agent)

@@ -89,6 +89,10 @@ def fit(data: Path, out: Path, env_id: str | None = None, config: Path | None = 
         "features": list(cfg["features"]),
         "tasks": list(model.tasks_),
         "n_demos": {k: len(v) for k, v in demos.items()},
+        # mean demonstrated end point per task (root frame, m): ProMPAgent(end_point="demos")
+        "goal_points": {
+            k: np.mean([y[-1, :3] for y in v], axis=0).tolist() for k, v in demos.items()
+        },
         "model_params": cfg["model"],
         "data_seed": meta.get("seed"),
         "wall_s": round(time.perf_counter() - t0, 3),

@@ -293,7 +293,7 @@ def main(argv: list[str] | None = None) -> dict:
             from predictor.serialization import load_model
 
             model = load_model(model_path)
-            cfg = load_config(args.config, env_id)
+            cfg = evaluate_script.promp_config(load_config(args.config, env_id), model_path)
             env = make_env(env_id)
             kw = dict(cfg["agent"], features=cfg["features"])
             agent = make_agent("promp", env, model=model, agent_kwargs=kw)

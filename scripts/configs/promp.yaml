@@ -15,6 +15,9 @@ defaults: &defaults
   agent:
     threshold: 0.9
     undecided: commit
+    # end at the mean demonstrated end point of the recognised task (the targets are fixed
+    # objects); "predicted" ends where the ProMP says this person would have stopped
+    end_point: demos
     gain: 10.0
     recognise_every: 10
     sticky: false

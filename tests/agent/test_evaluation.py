@@ -109,11 +109,16 @@ def check_rows(rows, agents, releases, episodes):
     json.dumps(rows)  # JSON-able
 
 
-def test_evaluate_script_json_schema(tmp_path, heights_model):
-    from predictor.serialization import save_model
-
-    model = tmp_path / "model.npz"
-    save_model(heights_model, model)
+def test_evaluate_script_json_schema(tmp_path):
+    demos, model = tmp_path / "demos", tmp_path / "model.npz"
+    cmd = [sys.executable, str(SCRIPTS / "collect_demos.py"), "--env", "heights"]
+    cmd += ["--per-task", "3", "--seed", "1", "--out", str(demos), "--no-progress"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    cmd = [sys.executable, str(SCRIPTS / "fit_promps.py"), str(demos), "--out", str(model)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    desc = json.loads(model.with_suffix(".json").read_text())
+    assert desc["tasks"] == ["bottom", "middle", "top"] and desc["data_seed"] == 1
+    assert set(desc["goal_points"]) == {"bottom", "middle", "top"}
     out = tmp_path / "eval.json"
     cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--env", "heights", "--agent"]
     cmd += ["promp,hold,oracle", "--model", str(model), "--episodes", "2", "--release", "0.4"]

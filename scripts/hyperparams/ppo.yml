@@ -1,0 +1,25 @@
+# PPO with the history wrapper (icub_collab_env.wrappers.HistoryWrapper), keyed by env id
+# (rl-baselines3-zoo style). Keys n_envs, n_timesteps, policy, normalize, wrapper_kwargs,
+# env_kwargs, vec_env are read by scripts/train_rl.py; the others go to PPO(...).
+defaults: &defaults
+  n_envs: 4
+  n_timesteps: 1.0e6
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
+  wrapper_kwargs: {window: 8, stride: 5}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -0.5, activation_fn: tanh}
+
+icub_collab_env/Heights-v0:
+  <<: *defaults
+
+icub_collab_env/FLT-v0:
+  <<: *defaults

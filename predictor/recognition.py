@@ -222,7 +222,9 @@ def batched_log_marginal(
     u : ndarray, shape ([K,] J, dM)
         Whitened innovations ``C^-1 L^T Phi^T R^-1 (y - Phi mu)``.
     """
-    single = mu.ndim == 1
+    if mu.ndim == 1:
+        return _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples)
+    single = False
     mu, chol, noise = (np.atleast_2d(mu), chol[None] if single else chol, np.atleast_2d(noise))
     n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
     d = noise.shape[1]
@@ -266,6 +268,38 @@ def batched_log_marginal(
     ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
     if single:
         return ll[0], c[0], u[0]
+    return ll, c, u
+
+
+def _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples):
+    """Single-task :func:`batched_log_marginal`, with one stacked product for ``L^T A L``."""
+    n_cand, m = gram.shape[0], gram.shape[-1]
+    d = noise.shape[0]
+    p = m * d
+    inv_sd = 1.0 / np.sqrt(noise)
+    k_mat = chol * np.repeat(inv_sd, m)[:, None]  # rows of block k scaled by r_k^-1/2
+    gk = np.concatenate([gram @ k_mat[k * m : (k + 1) * m] for k in range(d)], axis=1)
+    aug = np.empty((n_cand, p + 1, p + 1))
+    aug[:, :p, :p] = k_mat.T @ gk  # sum_k L_k^T G L_k / r_k, shape (J, P, P)
+    idx = np.arange(p)
+    aug[:, idx, idx] += 1.0
+    mus = mu.reshape(d, m)
+    gmu = gram @ mus.T  # (J, M, d): G mu_k
+    res = (cross - gmu) * inv_sd  # whitened Phi^T R^-1/2 (y - Phi mu), per block
+    v = np.swapaxes(res, 1, 2).reshape(n_cand, p) @ k_mat  # L^T Phi^T R^-1 (y - Phi mu)
+    r_r = ((sumsq - 2.0 * np.einsum("jmk,km->jk", cross, mus)
+            + np.einsum("jmk,km->jk", gmu, mus)) / noise).sum(-1)  # fmt: skip
+    aug[:, p, :p] = v
+    aug[:, :p, p] = v
+    aug[:, p, p] = (v * v).sum(-1) + 1.0
+    full = np.linalg.cholesky(aug)
+    c = full[:, :p, :p]
+    u = full[:, p, :p]
+    quad = r_r - (u * u).sum(-1)
+    logdet = n_samples * np.log(noise).sum() + 2.0 * np.log(np.diagonal(c, axis1=-2, axis2=-1)).sum(
+        -1
+    )
+    ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
     return ll, c, u
 
 

@@ -181,6 +181,8 @@ class ProMP:
         Movement duration T_i of each demonstration after its onset (s).
     onsets_ : ndarray, shape (N,)
         Onset time of each demonstration (s after its first sample).
+    end_dwells_ : ndarray, shape (N,)
+        Time spent at the goal after the movement end (0 without ``ends``).
     weights_ : ndarray, shape (N, M * D)
         Per-demonstration ridge weights.
     n_dims_ : int
@@ -264,6 +266,7 @@ class ProMP:
         times: Sequence[ArrayLike] | None = None,
         dt: float | None = None,
         onsets: ArrayLike | None = None,
+        ends: ArrayLike | None = None,
     ) -> ProMP:
         """Learn the weight distribution from demonstrations.
 
@@ -278,6 +281,11 @@ class ProMP:
         onsets : array-like, shape (N,), optional
             Onset of the movement in each demonstration (s after its first sample); the
             phase is ``z = max(t - onset, 0) / T_i`` with ``T_i = t_end - onset``. Default 0.
+        ends : array-like, shape (N,), optional
+            End of the movement in each demonstration (s after its first sample), when the
+            hand reaches the goal before the recording stops: ``T_i = end - onset`` and the
+            phase is clipped at 1 afterwards (the hand waits at the goal). Default: the last
+            sample.
 
         Returns
         -------
@@ -332,15 +340,23 @@ class ProMP:
         sq_res = np.zeros(n_dims)
         n_res = 0
         durations = np.empty(n)
+        end_dwells = np.zeros(n)
+        if ends is not None:
+            ends = np.asarray(ends, dtype=float).ravel()
+            if ends.shape != (n,):
+                raise ValueError(f"ends must have shape ({n},), got {ends.shape}")
         for i, (y, t) in enumerate(zip(trajs, ts, strict=True)):
             t = t - t[0]
-            dur = t[-1] - on[i]
-            if not (0 <= on[i] < t[-1]):
+            end = t[-1] if ends is None else ends[i]
+            if not (0 <= on[i] < end <= t[-1]):
                 raise ValueError(
-                    f"onsets[{i}] must lie in [0, {t[-1]:.4g}) s (the demonstration), got {on[i]}"
+                    f"demonstration {i}: expected 0 <= onset < end <= {t[-1]:.4g} s, "
+                    f"got onset {on[i]}, end {end}"
                 )
+            dur = end - on[i]
             durations[i] = dur
-            phi = basis(phases_from_times(t, dur, on[i]))
+            end_dwells[i] = t[-1] - end
+            phi = basis(np.minimum(phases_from_times(t, dur, on[i]), 1.0))
             g = phi.T @ phi
             lam = self.ridge * np.trace(g) / m
             w = cho_solve(cho_factor(g + lam * np.eye(m)), phi.T @ y)  # (M, D)
@@ -372,6 +388,7 @@ class ProMP:
         self.noise_ = np.maximum(est, self.min_noise)
         self.durations_ = durations
         self.onsets_ = on
+        self.end_dwells_ = end_dwells
         self.n_dims_ = n_dims
         self.n_demos_ = n
         return self

@@ -360,6 +360,11 @@ class IntentionModel:
         Include the likelihood of the observed wait under each task's onset distribution
         (or, before the onset, the probability that it has not happened yet) in the task
         evidence.
+    arrival_threshold : float or None
+        Distance (m) to the final position that marks the arrival in each training
+        demonstration. The duration T then runs from the onset to the arrival, the phase is
+        clipped at 1 during the wait at the goal, and the predicted end adds the task's median
+        wait (as a fraction of T). None: the movement lasts until the last sample.
 
     Attributes
     ----------
@@ -403,6 +408,7 @@ class IntentionModel:
         onset_offsets: Sequence[float] | None = None,
         noise_time_constant: float | None = None,
         onset_evidence: bool = False,
+        arrival_threshold: float | None = None,
     ) -> None:
         self.n_basis = n_basis
         self.width = width
@@ -423,6 +429,7 @@ class IntentionModel:
         self.onset_offsets = onset_offsets
         self.noise_time_constant = noise_time_constant
         self.onset_evidence = onset_evidence
+        self.arrival_threshold = arrival_threshold
 
     # ------------------------------------------------------------------ learning
     def _onset_dims(self, n_dims: int) -> list[int]:
@@ -463,6 +470,7 @@ class IntentionModel:
         self.promps_: dict[str, ProMP] = {}
         self.duration_priors_: dict[str, LogNormalPrior] = {}
         self.train_: dict[str, tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]] = {}
+        self.end_dwell_ratio_: dict[str, float] = {}
         n_dims = None
         all_durations = []
         for task in self.tasks_:
@@ -483,6 +491,16 @@ class IntentionModel:
                     on = detect_onset(t, y[:, od], self.onset_threshold)
                     # a demonstration that never leaves its start keeps the onset at 0
                     onsets[i] = 0.0 if on is None or on >= t[-1] else on
+            ends = None
+            if self.arrival_threshold is not None:
+                ends = np.empty(len(ys))
+                for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
+                    far = np.flatnonzero(
+                        np.linalg.norm(y[:, od] - y[-1, od], axis=1) > self.arrival_threshold
+                    )
+                    k = far[-1] + 1 if far.size else len(t) - 1
+                    ends[i] = max(t[min(k, len(t) - 1)], onsets[i] + 2 * (t[1] - t[0]))
+                    ends[i] = min(ends[i], t[-1])
             promp = ProMP(
                 n_basis=self.n_basis,
                 width=self.width,
@@ -490,7 +508,7 @@ class IntentionModel:
                 prior_strength=self.prior_strength,
             )
             try:
-                promp.fit(ys, ts, onsets=onsets)
+                promp.fit(ys, ts, onsets=onsets, ends=ends)
             except ValueError as exc:
                 raise ValueError(f"task {task!r}: {exc}") from exc
             self.promps_[task] = promp
@@ -502,6 +520,7 @@ class IntentionModel:
                 self.duration_priors_[task] = LogNormalPrior.fit(promp.durations_)
             self.train_[task] = (ys, ts)
             all_durations.append(promp.durations_)
+            self.end_dwell_ratio_[task] = float(np.median(promp.end_dwells_ / promp.durations_))
         self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
@@ -672,7 +691,7 @@ class IntentionModel:
     ) -> tuple[DurationEstimate, float]:
         grid = self.grid_
         onset = st.onset
-        allowed = st.allowed(grid)
+        allowed = st.allowed(grid) if self.arrival_threshold is None else np.ones(grid.size, bool)
         on = float(st.t_last if onset is None else onset)
         if onset is None:
             # not moving yet: the onset lies in the future; use the typical training onset
@@ -828,7 +847,7 @@ class IntentionModel:
     ) -> tuple[NDArray[np.float64], ...]:
         pm = self.promps_[task]
         dur = est.duration_mean
-        z_obs = phases_from_times(tt, dur, est.onset)
+        z_obs = np.minimum(phases_from_times(tt, dur, est.onset), 1.0)
         if self.noise_time_constant is None:
             post = pm.condition(z_obs, yy, dims=obs_dims, noise=self._noise(task))
         else:
@@ -846,9 +865,10 @@ class IntentionModel:
             mu, cov = posterior_from_stats(pm.weight_mean_, pm.weight_chol_, a, b)
             post = copy.copy(pm)
             post.weight_mean_, post.weight_cov_ = mu, cov
-        t_end = max(est.onset + dur, tt[-1])
+        dwell = self.end_dwell_ratio_.get(task, 0.0) * dur if self.arrival_threshold else 0.0
+        t_end = max(est.onset + dur + dwell, tt[-1])
         times = np.linspace(tt[-1], t_end, n_points)
-        z = phases_from_times(times, dur, est.onset)
+        z = np.minimum(phases_from_times(times, dur, est.onset), 1.0)
         mean = post.mean_trajectory(z)
         cov = post.cov_trajectory(z)
         goal_m = post.mean_trajectory([1.0])[0]

@@ -87,3 +87,26 @@ def test_bad_observations():
         model.recognise(t[:0], y[:0])
     with pytest.raises(ValueError, match="task 'a'"):
         IntentionModel().fit({"a": [y], "b": [y, y * 2]})
+
+
+def test_arrival_model_predicts_the_wait_at_the_goal():
+    rng = np.random.default_rng(4)
+    demos, times = {}, {}
+    for k, g in GOALS.items():
+        demos[k], times[k] = [], []
+        for _ in range(6):
+            dur = np.exp(rng.normal(np.log(0.8), 0.15))
+            t, y = reach(np.asarray(g), dur, 0.2, rng=rng)
+            hold = np.repeat(y[-1:], int(0.3 * dur / 0.01), axis=0)  # waits 30 % of T at the goal
+            y = np.vstack([y, hold + 2e-4 * rng.standard_normal(hold.shape)])
+            demos[k].append(y)
+            times[k].append(np.arange(len(y)) * 0.01)
+    model = IntentionModel(n_basis=10, noise=1e-6, arrival_threshold=0.005).fit(demos, times)
+    # the arrival (5 mm from the goal) comes before the end of the minimum-jerk profile
+    assert model.end_dwell_ratio_["a"] > 0.3
+    t, y = reach(np.asarray(GOALS["a"]), 0.8, 0.2, rng=rng)
+    t_end = t[-1] + 0.3 * 0.8  # the test movement waits too
+    pred = model.predict(t[:50], y[:50])
+    assert pred.task == "a"
+    assert pred.end_time == pytest.approx(t_end, rel=0.15)
+    np.testing.assert_allclose(pred.mean[-5:], np.repeat(pred.goal_mean[None], 5, 0), atol=1e-9)

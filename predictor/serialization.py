@@ -6,7 +6,8 @@ Format ``predictor-model`` version 1: a NumPy ``.npz`` archive (loaded with
 * ``meta``: a JSON string ``{"format": "predictor-model", "version": 1, "class": ...,
   "params": {...constructor arguments...}, "tasks": [...], "n_dims": D}``;
 * for a :class:`~predictor.promp.ProMP`: ``weight_mean``, ``weight_cov``, ``noise``,
-  ``durations``, ``onsets``, ``weights`` (and ``quaternion_reference`` when set);
+  ``durations``, ``onsets``, ``weights``, ``end_dwells`` (optional, zeros when absent) and
+  ``quaternion_reference`` when set;
 * for an :class:`~predictor.recognition.IntentionModel`: ``grid`` and, for task number k,
   the ProMP arrays prefixed ``task{k}/``, its duration prior ``task{k}/prior`` (2 values for a
   log-normal prior, 6 for the joint onset/duration prior: mean 2, covariance 4) and its
@@ -38,6 +39,7 @@ _MODEL_PARAMS = (
     "n_basis", "width", "layout", "prior_strength", "noise", "noise_inflation",
     "duration_method", "n_durations", "onset_threshold", "onset_dims", "max_dwell",
     "recognition_dims", "duration_dims", "point_estimate", "onset_prior", "relative_to_start",
+    "onset_offsets", "noise_time_constant", "onset_evidence", "arrival_threshold",
 )  # fmt: skip
 
 
@@ -59,6 +61,7 @@ def _promp_arrays(p: ProMP, prefix: str = "") -> dict[str, np.ndarray]:
         f"{prefix}durations": p.durations_,
         f"{prefix}onsets": p.onsets_,
         f"{prefix}weights": p.weights_,
+        f"{prefix}end_dwells": getattr(p, "end_dwells_", np.zeros_like(p.durations_)),
     }
     if getattr(p, "quaternion_reference_", None) is not None:
         out[f"{prefix}quaternion_reference"] = p.quaternion_reference_
@@ -74,6 +77,8 @@ def _promp_from(arrays, params: dict, prefix: str = "") -> ProMP:
     p.durations_ = np.array(arrays[f"{prefix}durations"])
     p.onsets_ = np.array(arrays[f"{prefix}onsets"])
     p.weights_ = np.array(arrays[f"{prefix}weights"])
+    key = f"{prefix}end_dwells"
+    p.end_dwells_ = np.array(arrays[key]) if key in arrays else np.zeros_like(p.durations_)
     p.n_dims_ = p.noise_.shape[0]
     p.n_demos_ = p.weights_.shape[0]
     if f"{prefix}quaternion_reference" in arrays:
@@ -170,6 +175,7 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
     model.n_dims_ = int(meta["n_dims"])
     model.grid_ = np.array(arrays["grid"])
     model.promps_, model.duration_priors_, model.train_ = {}, {}, {}
+    model.end_dwell_ratio_ = {}
     pparams = {
         "n_basis": params["n_basis"],
         "width": params["width"],
@@ -186,6 +192,8 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
             )
         else:
             model.duration_priors_[task] = LogNormalPrior(float(pr[0]), float(pr[1]))
+        pm = model.promps_[task]
+        model.end_dwell_ratio_[task] = float(np.median(pm.end_dwells_ / pm.durations_))
         lens = np.array(arrays[f"task{k}/train_len"])
         cuts = np.cumsum(lens)[:-1]
         model.train_[task] = (
@@ -193,4 +201,5 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
             np.split(np.array(arrays[f"task{k}/train_t"]), cuts),
         )
     model._chol_cache = {}
+    model._longest = None
     return model

@@ -14,7 +14,7 @@ from predictor.serialization import load_model, save_model
 def test_intention_model_round_trip(tmp_path):
     rng = np.random.default_rng(0)
     demos, times = dataset(rng, n=4)
-    model = IntentionModel(n_basis=8, noise=1e-6).fit(demos, times)
+    model = IntentionModel(n_basis=8, noise=1e-6, arrival_threshold=0.005).fit(demos, times)
     path = save_model(model, tmp_path / "model")
     assert path.suffix == ".npz"
     loaded = load_model(path)

@@ -19,7 +19,7 @@ References
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,7 +29,7 @@ from . import _linalg
 from .basis import RBFBasis
 from .quaternion import align_hemisphere, normalise_quaternions
 
-__all__ = ["NotFittedError", "ProMP", "check_trajectories", "phases_from_times"]
+__all__ = ["NotFittedError", "ProMP", "check_trajectories", "group_noise", "phases_from_times"]
 
 
 class NotFittedError(RuntimeError):
@@ -122,6 +122,45 @@ def check_trajectories(
         out_y.append(arr)
         out_t.append(t)
     return out_y, out_t
+
+
+def group_noise(
+    n_dims: int, groups: Mapping[str, tuple[Sequence[int], float]]
+) -> NDArray[np.float64]:
+    """Per-dimension noise variances from dimension groups.
+
+    Positions and forces have very different observation noise (footnote 17 of [1]); this
+    builds the per-dimension vector accepted by ``noise=`` everywhere.
+
+    Parameters
+    ----------
+    n_dims : int
+        Number D of dimensions.
+    groups : mapping of str to (sequence of int, float)
+        ``{name: (dims, variance)}``; every dimension must belong to exactly one group.
+
+    Returns
+    -------
+    noise : ndarray, shape (D,)
+
+    Examples
+    --------
+    >>> group_noise(9, {"position": (range(3), 1e-5), "wrench": (range(3, 9), 25.0)})[[0, 5]]
+    array([1.e-05, 2.5e+01])
+    """
+    out = np.full(int(n_dims), np.nan)
+    for name, (dims, var) in groups.items():
+        idx = np.asarray(list(dims), dtype=int)
+        if np.any(idx < 0) or np.any(idx >= n_dims):
+            raise ValueError(f"group {name!r}: dims must lie in [0, {n_dims}), got {list(idx)}")
+        if not (np.isfinite(var) and var >= 0):
+            raise ValueError(f"group {name!r}: variance must be finite and >= 0, got {var!r}")
+        if np.any(np.isfinite(out[idx])):
+            raise ValueError(f"group {name!r}: dims {list(idx)} overlap another group")
+        out[idx] = float(var)
+    if np.any(np.isnan(out)):
+        raise ValueError(f"dims {list(np.flatnonzero(np.isnan(out)))} belong to no group")
+    return out
 
 
 def phases_from_times(t: ArrayLike, duration: float, onset: float = 0.0) -> NDArray[np.float64]:

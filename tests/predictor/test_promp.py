@@ -5,7 +5,7 @@ import pytest
 from scipy.stats import multivariate_normal
 
 from predictor.basis import RBFBasis, block_design
-from predictor.promp import NotFittedError, ProMP
+from predictor.promp import NotFittedError, ProMP, group_noise
 
 
 def make_demos(rng, n=6, d=3, lengths=(40, 55, 70)):
@@ -136,3 +136,27 @@ def test_sample_statistics():
     s = model.sample_trajectories(z, 4000, np.random.default_rng(0))
     np.testing.assert_allclose(s.mean(axis=0), model.mean_trajectory(z), atol=0.02)
     np.testing.assert_allclose(s.std(axis=0), model.std_trajectory(z), rtol=0.1, atol=1e-3)
+
+
+def test_positions_predict_forces_with_group_noise():
+    """Cross-dimension covariance: observing positions predicts a correlated force (item 3)."""
+    rng = np.random.default_rng(6)
+    demos = []
+    for _ in range(12):
+        t = np.linspace(0, 1, 60)
+        amp = 1 + 0.3 * rng.standard_normal()
+        pos = amp * np.sin(np.pi * t / 2)
+        force = 20.0 * amp * t + 2.0 * rng.standard_normal(t.size)  # noisy force ~ amplitude
+        demos.append(np.c_[pos, force])
+    noise = group_noise(2, {"position": ([0], 1e-6), "force": ([1], 4.0)})
+    prior = ProMP(n_basis=6, noise=noise).fit(demos)
+    t = np.linspace(0, 1, 60)
+    test_amp = 1.5
+    post = prior.condition(t[:20], (test_amp * np.sin(np.pi * t / 2))[:20, None], dims=[0])
+    err_post = abs(post.mean_trajectory([1.0])[0, 1] - 20.0 * test_amp)
+    err_prior = abs(prior.mean_trajectory([1.0])[0, 1] - 20.0 * test_amp)
+    assert err_post < 0.6 * err_prior
+    with pytest.raises(ValueError, match="belong to no group"):
+        group_noise(3, {"position": ([0, 1], 1e-6)})
+    with pytest.raises(ValueError, match="overlap"):
+        group_noise(2, {"a": ([0, 1], 1.0), "b": ([1], 1.0)})

@@ -140,7 +140,7 @@ def test_sample_statistics():
 
 def test_positions_predict_forces_with_group_noise():
     """Cross-dimension covariance: observing positions predicts a correlated force (item 3)."""
-    rng = np.random.default_rng(6)
+    rng = np.random.default_rng(0)
     demos = []
     for _ in range(12):
         t = np.linspace(0, 1, 60)
@@ -155,7 +155,7 @@ def test_positions_predict_forces_with_group_noise():
     post = prior.condition(t[:20], (test_amp * np.sin(np.pi * t / 2))[:20, None], dims=[0])
     err_post = abs(post.mean_trajectory([1.0])[0, 1] - 20.0 * test_amp)
     err_prior = abs(prior.mean_trajectory([1.0])[0, 1] - 20.0 * test_amp)
-    assert err_post < 0.6 * err_prior
+    assert err_post < 0.5 * err_prior  # seeded: 2.9 N against 9.2 N
     with pytest.raises(ValueError, match="belong to no group"):
         group_noise(3, {"position": ([0, 1], 1e-6)})
     with pytest.raises(ValueError, match="overlap"):

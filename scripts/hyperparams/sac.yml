@@ -13,10 +13,10 @@ defaults: &defaults
   learning_rate: 3.0e-4
   gamma: 0.98
   tau: 0.005
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   ent_coef: auto
-  policy_kwargs: {net_arch: [256, 256]}
+  policy_kwargs: {net_arch: [128, 128]}
 
 icub_collab_env/Heights-v0:
   <<: *defaults

@@ -14,11 +14,11 @@ defaults: &defaults
   learning_rate: 1.0e-3
   gamma: 0.95
   tau: 0.05
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   ent_coef: auto
   replay_buffer_kwargs: {n_sampled_goal: 4, goal_selection_strategy: future}
-  policy_kwargs: {net_arch: [256, 256]}
+  policy_kwargs: {net_arch: [128, 128]}
 
 icub_collab_env/Heights-v0:
   <<: *defaults

@@ -217,3 +217,43 @@ def test_policy_runs_in_the_shared_evaluation_loop(tmp_path):
 def test_load_policy_errors(tmp_path):
     with pytest.raises(FileNotFoundError):
         load_policy(tmp_path)
+
+
+def _fake_rows(agent, success):
+    return [
+        {
+            "env": ENV, "agent": agent, "release": rel, "episodes": 6, "success_pct": success,
+            "goal_err_median_mm": 10.0 + i, "goal_err_p90_mm": 30.0, "recognition_pct": None,
+            "stall_pct": 0.0, "latency_median_ms": 0.2,
+        }
+        for i, rel in enumerate((0.2, 0.4))
+    ]  # fmt: skip
+
+
+def test_compare_writes_tables_and_figures(tmp_path):
+    import compare
+
+    res = tmp_path / "rl"
+    for seed, succ in ((0, 40.0), (1, 60.0)):
+        run = res / "Heights-v0" / "ppo" / f"seed{seed}"
+        run.mkdir(parents=True)
+        (run / "config.json").write_text(
+            json.dumps({"seed": seed, "env_steps": 1000, "train_wall_s": 2.0})
+        )
+        (run / "eval.json").write_text(json.dumps(_fake_rows("ppo", succ)))
+    pr = res / "Heights-v0" / "promp"
+    pr.mkdir(parents=True)
+    (pr / "eval.json").write_text(json.dumps(_fake_rows("promp", 90.0) + _fake_rows("hold", 0.0)))
+    (pr / "cost.json").write_text(
+        json.dumps({"n_demos": 60, "per_task": 20, "demo_env_steps": 9000})
+    )
+    out = tmp_path / "results.md"
+    text = compare.main(
+        ["--results", str(res), "--out", str(out), "--assets", str(tmp_path / "assets")]
+    )
+    assert out.read_text() == text
+    assert "| PPO + history | 2 | 6 | 50.0 ± 14.1 |" in text
+    assert "| ProMP agent | - | 6 | 90.0 |" in text
+    assert "ProMP ahead" in text
+    for name in ("rl_success.png", "rl_goal_error.png", "rl_cost.png"):
+        assert (tmp_path / "assets" / name).stat().st_size > 1000

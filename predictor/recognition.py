@@ -224,8 +224,7 @@ def batched_log_marginal(
     """
     if mu.ndim == 1:
         return _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples)
-    single = False
-    mu, chol, noise = (np.atleast_2d(mu), chol[None] if single else chol, np.atleast_2d(noise))
+    noise = np.atleast_2d(noise)
     n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
     d = noise.shape[1]
     p = m * d
@@ -266,8 +265,6 @@ def batched_log_marginal(
         np.diagonal(c, axis1=-2, axis2=-1)
     ).sum(-1)
     ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
-    if single:
-        return ll[0], c[0], u[0]
     return ll, c, u
 
 

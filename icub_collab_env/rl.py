@@ -379,7 +379,8 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
         read next to it).
     algo : str, optional
         Algo name (a key of :data:`ALGOS`) when ``config.json`` is absent; otherwise it must
-        agree with the config.
+        be the config's algo name or its class name (``"PPO"`` for ``ppo_nohist``), so that
+        ``scripts/evaluate.py --agent rl --model RUN --algo PPO`` works.
 
     Returns
     -------
@@ -399,9 +400,11 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
     name = cfg.get("algo", algo)
     if name is None:
         raise ValueError(f"{cfg_path} is missing; give algo= (one of {tuple(ALGOS)})")
-    if algo is not None and algo.lower() != name and algo.lower() in ALGOS:
-        raise ValueError(f"algo {algo!r} disagrees with {cfg_path} (algo {name!r})")
     spec = _check_algo(name)
+    if algo is not None and cfg and algo.lower() not in (name, spec.cls.lower()):
+        raise ValueError(
+            f"algo {algo!r} disagrees with {cfg_path} (algo {name!r}, class {spec.cls})"
+        )
     load_kw: dict[str, Any] = {}
     if spec.her:
         # HerReplayBuffer needs an env at load time (a small buffer: nothing is trained).

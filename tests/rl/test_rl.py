@@ -257,3 +257,28 @@ def test_compare_writes_tables_and_figures(tmp_path):
     assert "ProMP ahead" in text
     for name in ("rl_success.png", "rl_goal_error.png", "rl_cost.png"):
         assert (tmp_path / "assets" / name).stat().st_size > 1000
+
+
+def test_evaluate_script_hook(tmp_path, monkeypatch):
+    """scripts/evaluate.py --agent rl runs a saved run once make_agent uses load_policy."""
+    import evaluate as evaluate_script
+
+    import predictor.evaluation as ev
+
+    hp, _ = _small_hyperparams("ppo", tmp_path)
+    out = tmp_path / "run"
+    train_rl.main(
+        ["--algo", "ppo", "--timesteps", "256", "--seed", "0", "--hyperparams", str(hp),
+         "--out", str(out), "--no-progress", "--no-tensorboard"]
+    )  # fmt: skip
+    monkeypatch.setattr(ev, "load_sb3", load_policy)  # the change asked of the lead
+    rows = evaluate_script.main(
+        ["--agent", "rl", "--model", str(out), "--algo", "PPO", "--episodes", "2",
+         "--release", "0.4", "--no-progress", "--json", str(tmp_path / "ev.json")]
+    )  # fmt: skip
+    direct = evaluate_run(out, ENV, episodes=2, releases=(0.4,))
+    assert rows[0]["agent"] == "rl"
+    for key in ("success_pct", "goal_err_median_mm", "goal_err_p90_mm"):
+        assert rows[0][key] == direct[0][key]
+    with pytest.raises(ValueError, match="disagrees"):
+        load_policy(out, algo="SAC")

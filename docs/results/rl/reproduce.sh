@@ -1,0 +1,32 @@
+#!/bin/bash
+# Regenerates every committed issue-6 result on icub_collab_env/Heights-v0, one process at a
+# time (about 75 minutes on the 2-core development machine). The tables and figures alone are
+# regenerated from the committed JSONs in seconds by `python scripts/compare.py`.
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+export MUJOCO_GL=egl
+PY=${PY:-.venv/bin/python}
+ENV=icub_collab_env/Heights-v0
+R=docs/results/rl/Heights-v0
+P=runs/promp
+mkdir -p "$P" "$R/promp"
+
+# ProMP agent and the reference agents: 20 demonstrations per target, the evaluate.py episodes.
+$PY scripts/collect_demos.py --env heights --per-task 20 --seed 0 --out $P/demos_heights --no-progress
+$PY scripts/fit_promps.py $P/demos_heights --out $P/model_heights.npz
+$PY scripts/evaluate.py --env $ENV --agent all --model $P/model_heights.npz \
+    --episodes 30 --release 0.2,0.3,0.4,0.5,0.6 --seed 100 --json $R/promp/eval.json --no-progress
+$PY scripts/compare.py --record-promp-cost $P/demos_heights $P/model_heights.npz
+cp $P/model_heights.npz $P/model_heights.json $R/promp/
+cp $P/demos_heights/run.json $R/promp/demos_run.json
+
+# RL baselines: the budgets of this session (docs/rl.md), evaluated on the same episodes.
+for s in 0 1 2; do
+  for spec in "ppo 500000" "ppo_nohist 500000" "sac 40000" "recurrent_ppo 150000" "sac_her 40000"; do
+    set -- $spec
+    $PY scripts/train_rl.py --algo "$1" --env $ENV --timesteps "$2" --seed $s \
+        --out $R/$1/seed$s --eval-episodes 30 --no-progress
+  done
+done
+
+$PY scripts/compare.py

@@ -26,6 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from predictor.baseline import Baseline2017
+from predictor.ensemble import PooledModel
 from predictor.io import load_dataset
 from predictor.recognition import IntentionModel
 from predictor.selection import SelectedModel
@@ -44,7 +45,7 @@ PAPER = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
-METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "best")
+METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "pool", "best")
 
 
 CHOSEN: dict[str, list[str]] = {}
@@ -58,6 +59,8 @@ def make_model(method: str):
         return SelectedModel(BEST_CANDIDATES, n_folds=INNER_FOLDS, fractions=(0.3,), windows=(0.5,))
     if method == "onset":
         return IntentionModel(**BEST_CANDIDATES[0])
+    if method == "pool":
+        return PooledModel(BEST_CANDIDATES)
     if method in ("mean", "ml", "distance", "model", "bayes"):
         return IntentionModel(duration_method=method, **PAPER)
     raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")

@@ -8,6 +8,7 @@ import pytest
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.baseline import Baseline2017
+from predictor.ensemble import PooledModel
 from predictor.promp import NotFittedError, ProMP
 from predictor.quaternion import align_hemisphere, normalise_quaternions
 from predictor.recognition import IntentionModel
@@ -18,6 +19,9 @@ MULTI_TASK = [
     lambda: IntentionModel(n_basis=6, noise=1e-6, onset_threshold=None, duration_method="ml"),
     lambda: Baseline2017(),
     lambda: SelectedModel([dict(n_basis=6, noise=1e-6)], n_folds=2),
+    lambda: PooledModel(
+        [dict(n_basis=6, noise=1e-6), dict(n_basis=6, noise=1e-6, onset_threshold=None)]
+    ),
 ]
 
 

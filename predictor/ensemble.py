@@ -1,0 +1,164 @@
+"""Logarithmic opinion pool of several intention models (e.g. two phase models).
+
+The onset-aligned phase model and the phase from the recording start fail on different
+movements: the first on slow starters whose drift before the 5 mm onset already shows the
+direction, the second on people whose waits vary. :class:`PooledModel` combines their task
+posteriors with a weighted geometric mean (logarithmic opinion pool)
+
+    p(task | y) ∝ prod_m p_m(task | y) ** w_m,   sum_m w_m = 1,
+
+which is the distribution that minimises the weighted sum of KL divergences to the members'
+posteriors. With equal weights it needs no tuning. The prediction for the chosen task mixes
+the members' predictions with weights ``w_m p_m(task | y)`` (moment-matched).
+
+References
+----------
+.. [1] C. Genest, J. V. Zidek, "Combining probability distributions: a critique and an
+   annotated bibliography", Statistical Science 1(1), 1986.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .promp import NotFittedError
+from .recognition import IntentionModel, Prediction, Recognition
+
+__all__ = ["PooledModel"]
+
+
+def _resample(times: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, len(times))
+    u = np.linspace(0.0, 1.0, n)
+    flat = values.reshape(len(times), -1)
+    out = np.stack([np.interp(u, s, flat[:, j]) for j in range(flat.shape[1])], axis=1)
+    return out.reshape((n,) + values.shape[1:])
+
+
+class PooledModel:
+    """Logarithmic opinion pool of :class:`IntentionModel` configurations.
+
+    Parameters
+    ----------
+    members : sequence of dict
+        Keyword arguments of each member :class:`IntentionModel`.
+    weights : sequence of float, optional
+        Pool weights (normalised to sum to one); default equal weights.
+
+    Attributes
+    ----------
+    models_ : list of IntentionModel
+    tasks_ : tuple of str
+    """
+
+    def __init__(self, members: Sequence[dict], weights: Sequence[float] | None = None) -> None:
+        self.members = members
+        self.weights = weights
+
+    def fit(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]] | None = None,
+        dt: float | None = None,
+    ) -> PooledModel:
+        """Fit every member on the same demonstrations.
+
+        Parameters
+        ----------
+        demos : mapping of str to sequence of array-like, each shape (n_i, D)
+        times : mapping of str to sequence of array-like, each shape (n_i,), optional
+        dt : float, optional
+
+        Returns
+        -------
+        self : PooledModel
+        """
+        if len(self.members) == 0:
+            raise ValueError("members must hold at least one configuration, got none")
+        w = np.ones(len(self.members)) if self.weights is None else np.asarray(self.weights, float)
+        if w.shape != (len(self.members),) or np.any(w < 0) or not w.sum() > 0:
+            raise ValueError(
+                f"weights must be {len(self.members)} non-negative numbers, got {self.weights!r}"
+            )
+        self.pool_weights_ = w / w.sum()
+        self.models_ = [IntentionModel(**dict(p)).fit(demos, times, dt) for p in self.members]
+        self.tasks_ = self.models_[0].tasks_
+        return self
+
+    def _check(self) -> None:
+        if not hasattr(self, "models_"):
+            raise NotFittedError("this PooledModel is not fitted yet; call fit first")
+
+    def _pool(self, recs: list[Recognition]) -> Recognition:
+        logp = sum(
+            w * np.log(np.maximum(r.posterior, 1e-300))
+            for w, r in zip(self.pool_weights_, recs, strict=True)
+        )
+        post = np.exp(logp - logp.max())
+        post /= post.sum()
+        return Recognition(
+            self.tasks_, post, logp, recs[int(np.argmax(self.pool_weights_))].durations
+        )
+
+    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Recognition:
+        """Pooled task posterior (see the module docstring).
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+        y : array-like, shape (n, D)
+        **kwargs
+            Passed to :meth:`IntentionModel.recognise`.
+
+        Returns
+        -------
+        recognition : Recognition
+            ``log_evidence`` holds the pooled (unnormalised) log posterior.
+        """
+        self._check()
+        return self._pool([m.recognise(t, y, **kwargs) for m in self.models_])
+
+    def predict(
+        self, t: ArrayLike, y: ArrayLike, task: str | None = None, n_points: int = 50, **kwargs
+    ) -> Prediction:
+        """Pooled recognition and the members' predictions for the chosen task, mixed.
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+        y : array-like, shape (n, D)
+        task : str, optional
+            Force the task (default: the pooled MAP task).
+        n_points : int
+        **kwargs
+            ``dims`` and ``method``, passed to the members.
+
+        Returns
+        -------
+        prediction : Prediction
+        """
+        self._check()
+        recs = [m.recognise(t, y, **kwargs) for m in self.models_]
+        rec = self._pool(recs)
+        task = rec.map_task if task is None else task
+        k = self.tasks_.index(task)
+        preds = [m.predict(t, y, task=task, n_points=n_points, **kwargs) for m in self.models_]
+        a = self.pool_weights_ * np.array([r.posterior[k] for r in recs])
+        a = a / a.sum() if a.sum() > 0 else self.pool_weights_
+        means = np.stack([_resample(p.times, p.mean, n_points) for p in preds])
+        covs = np.stack([_resample(p.times, p.cov, n_points) for p in preds])
+        mean = np.einsum("m,mtd->td", a, means)
+        dev = means - mean
+        cov = np.einsum("m,mtij->tij", a, covs) + np.einsum("m,mti,mtj->tij", a, dev, dev)
+        end = float(a @ np.array([p.end_time for p in preds]))
+        times = np.linspace(preds[0].times[0], max(end, preds[0].times[0]), n_points)
+        gms = np.stack([p.goal_mean for p in preds])
+        gm = a @ gms
+        gd = gms - gm
+        gc = np.einsum("m,mij->ij", a, np.stack([p.goal_cov for p in preds]))
+        gc = gc + np.einsum("m,mi,mj->ij", a, gd, gd)
+        onset = float(a @ np.array([p.onset for p in preds]))
+        return Prediction(task, times, mean, cov, end, onset, gm, gc, rec)

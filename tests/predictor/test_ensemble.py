@@ -1,0 +1,30 @@
+"""Logarithmic opinion pool of intention models."""
+
+import numpy as np
+import pytest
+from synthetic_reaches import GOALS, dataset, reach
+
+from predictor.ensemble import PooledModel
+from predictor.recognition import IntentionModel
+
+A = dict(n_basis=8, noise=1e-6)
+B = dict(n_basis=8, noise=1e-6, onset_threshold=None, onset_prior=False)
+
+
+def test_pool_is_the_normalised_geometric_mean():
+    rng = np.random.default_rng(0)
+    demos, times = dataset(rng, n=4)
+    t, y = reach(GOALS["a"], 0.8, onset=0.2, rng=rng)
+    pool = PooledModel([A, B], weights=[0.25, 0.75]).fit(demos, times)
+    pa = IntentionModel(**A).fit(demos, times).recognise(t[:35], y[:35]).posterior
+    pb = IntentionModel(**B).fit(demos, times).recognise(t[:35], y[:35]).posterior
+    ref = pa**0.25 * pb**0.75
+    np.testing.assert_allclose(pool.recognise(t[:35], y[:35]).posterior, ref / ref.sum())
+    pred = pool.predict(t[:35], y[:35])
+    assert pred.task == "a" and pred.mean.shape == (50, 3)
+    # one member: the pool is that model
+    single = PooledModel([A]).fit(demos, times)
+    ma = IntentionModel(**A).fit(demos, times)
+    np.testing.assert_allclose(single.predict(t[:35], y[:35]).mean, ma.predict(t[:35], y[:35]).mean)
+    with pytest.raises(ValueError, match="weights"):
+        PooledModel([A, B], weights=[1.0]).fit(demos, times)

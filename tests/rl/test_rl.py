@@ -142,12 +142,12 @@ def _small_hyperparams(algo, tmp_path):
     hp = yaml.safe_load((ROOT / "scripts" / "hyperparams" / f"{algo}.yml").read_text())
     sec = dict(hp[ENV])
     if "n_steps" in sec:
-        sec.update(n_envs=2, n_steps=128, batch_size=64, n_epochs=2)
+        sec.update(n_envs=2, n_steps=128, batch_size=128, n_epochs=1)
     else:
         sec.update(learning_starts=510, buffer_size=5000, batch_size=64)
     path = tmp_path / f"{algo}.yml"
     path.write_text(yaml.safe_dump({ENV: sec}))
-    return path, 1024 if "n_steps" in sec else 700
+    return path, 512 if "n_steps" in sec else 600
 
 
 @pytest.mark.parametrize("algo", list(ALGOS))

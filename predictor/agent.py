@@ -588,6 +588,13 @@ class ProMPAgent:
 
     # ------------------------------------------------------------------ diagnostics
     @property
+    def reference_(self) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """The tracked path after the release: times (n,) and positions (n, 3), or None."""
+        if self._ref_t is None:
+            return None
+        return self._ref_t.copy(), self._ref_pos.copy()
+
+    @property
     def stalled(self) -> bool:
         """Whether the agent stalled at the release (undecided and ``undecided="stall"``)."""
         return self.phase == "stalled"

@@ -156,10 +156,10 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     t_rel = agent.release_time_
     guided = t <= t_rel + 1e-9
     fig = plt.figure(figsize=(11, 6.4))
-    grid = fig.add_gridspec(2, 6)
-    axes = [fig.add_subplot(grid[0, 2 * i : 2 * i + 2]) for i in range(3)]
-    side = fig.add_subplot(grid[1, 0:3])
-    top = fig.add_subplot(grid[1, 3:6])
+    axes = [fig.add_subplot(2, 3, i + 1) for i in range(3)]
+    side = fig.add_subplot(2, 3, 4)
+    top = fig.add_subplot(2, 3, 5)
+    bars = fig.add_subplot(2, 3, 6)
     pred = agent.prediction_
     task = agent.chosen_task
     if pred is not None:
@@ -169,8 +169,12 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
         psd = np.sqrt(np.maximum(np.diagonal(pm.cov_trajectory(z), axis1=1, axis2=2), 0))[:, :3]
         t_prior = pred.onset + z * (pred.end_time - pred.onset)
         pt = pred.times
+        ref_t, ref_p = agent.reference_
         pmean = pred.mean[:, :3]
         psd2 = pred.std[:, :3]
+    t_end = min(float(t[-1]), (pred.end_time if pred is not None else t_rel) + 1.0)
+    lo = np.minimum(traj.min(axis=0), np.min(spec.goals, axis=0)) - 0.04
+    hi = np.maximum(traj.max(axis=0), np.max(spec.goals, axis=0)) + 0.04
     for d, ax in enumerate(axes):
         if pred is not None:
             ax.fill_between(t_prior, prior[:, d] - 2 * psd[:, d], prior[:, d] + 2 * psd[:, d],
@@ -179,6 +183,7 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
             ax.fill_between(pt, pmean[:, d] - 2 * psd2[:, d], pmean[:, d] + 2 * psd2[:, d],
                             color="tab:blue", alpha=0.2, label="prediction (2σ)")  # fmt: skip
             ax.plot(pt, pmean[:, d], color="tab:blue", lw=1.5, ls="--")
+            ax.plot(ref_t, ref_p[:, d], color="tab:purple", lw=1, ls=":", label="tracked path")
         ax.plot(
             t[~guided], traj[~guided, d], color="tab:red", lw=1.5, label="robot (after release)"
         )
@@ -187,13 +192,14 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
         for name, g in zip(spec.target_names, spec.goals, strict=True):
             ax.axhline(g[d], color="tab:green" if name == res.target else "tab:olive",
                        lw=1.2 if name == res.target else 0.6, ls="-.")  # fmt: skip
-        ax.set(xlabel="time (s)", ylabel=f"{'xyz'[d]} (m)", xlim=(0, max(t[-1] * 0.6, 1.5)))
+        ax.set(xlabel="time (s)", ylabel=f"{'xyz'[d]} (m)", xlim=(0, t_end))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
     for ax, (i, j), title in ((side, (0, 2), "side view (x-z)"), (top, (1, 2), "front view (y-z)")):
         if pred is not None:
             ax.plot(prior[:, i], prior[:, j], color="tab:gray", lw=1, label="prior mean")
             ax.plot(pmean[:, i], pmean[:, j], color="tab:blue", ls="--", label="prediction")
+            ax.plot(ref_p[:, i], ref_p[:, j], color="tab:purple", ls=":", label="tracked path")
         ax.plot(traj[~guided, i], traj[~guided, j], color="tab:red", label="robot")
         ax.plot(traj[guided, i], traj[guided, j], color="black", lw=2.5, label="observed")
         for name, g in zip(spec.target_names, spec.goals, strict=True):
@@ -202,9 +208,19 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
             ax.add_patch(circ)
             ax.annotate(name, (g[i], g[j]), fontsize=8, ha="center", va="bottom")
         ax.set(xlabel=f"{'xyz'[i]} (m)", ylabel=f"{'xyz'[j]} (m)", title=title)
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set(xlim=(lo[i], hi[i]), ylim=(lo[j], hi[j]))
+        ax.set_aspect("equal", adjustable="box")
         ax.grid(alpha=0.3)
-    side.legend(fontsize=7, loc="best")
+    if agent.recognition_ is not None:
+        rec = agent.recognition_
+        colours = ["tab:green" if k == res.target else "tab:olive" for k in rec.tasks]
+        bars.bar(rec.tasks, rec.posterior, color=colours)
+        bars.axhline(agent.threshold, color="black", lw=0.8, ls=":", label="commit threshold")
+        bars.set(ylim=(0, 1.05), ylabel="task posterior at the release")
+        bars.set_title("recognition (green: intended)", fontsize=10)
+        bars.legend(fontsize=7, loc="upper left")
+    for ax in (side, top):
+        ax.xaxis.set_major_locator(plt.MaxNLocator(3))
     fig.suptitle(
         f"{env_id.split('/')[-1]}: person aims at '{res.target}' ({res.style}), lets go at "
         f"{100 * release:.0f} %; agent executes '{task}'; final goal error "
@@ -229,7 +245,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--env", default="heights", help="env id or task name (heights, FLT, sorting)")
     ap.add_argument("--per-task", type=int, default=20, help="demonstrations per target")
     ap.add_argument(
-        "--episodes", type=int, default=30, help="evaluation episodes per agent and release"
+        "--episodes", type=int, default=45, help="evaluation episodes per agent and release"
     )
     ap.add_argument("--release", default="0.2,0.3,0.4,0.5,0.6", help="release fractions")
     ap.add_argument("--agent", default="all", help="agents to evaluate (see evaluate.py)")

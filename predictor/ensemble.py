@@ -141,11 +141,18 @@ class PooledModel:
         prediction : Prediction
         """
         self._check()
-        recs = [m.recognise(t, y, **kwargs) for m in self.models_]
+        dims, method = kwargs.get("dims"), kwargs.get("method")
+        # one recognition per member; a member's prediction is redone only when its own
+        # MAP task differs from the pooled one
+        both = [m._recognise_and_predict(t, y, dims, method, task, n_points) for m in self.models_]
+        recs = [b[0] for b in both]
         rec = self._pool(recs)
         task = rec.map_task if task is None else task
         k = self.tasks_.index(task)
-        preds = [m.predict(t, y, task=task, n_points=n_points, **kwargs) for m in self.models_]
+        preds = [
+            p if p.task == task else m._recognise_and_predict(t, y, dims, method, task, n_points)[1]
+            for m, (_, p) in zip(self.models_, both, strict=True)
+        ]
         a = self.pool_weights_ * np.array([r.posterior[k] for r in recs])
         a = a / a.sum() if a.sum() > 0 else self.pool_weights_
         means = np.stack([_resample(p.times, p.mean, n_points) for p in preds])

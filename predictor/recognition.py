@@ -915,8 +915,22 @@ class IntentionModel:
         -------
         prediction : Prediction
         """
+        return self._recognise_and_predict(t, y, dims, method, task, n_points)[1]
+
+    def _recognise_and_predict(
+        self,
+        t: ArrayLike,
+        y: ArrayLike,
+        dims: Sequence[int] | None,
+        method: str | None,
+        task: str | None | object,
+        n_points: int,
+    ) -> tuple[Recognition, Prediction | None]:
+        """Recognition, then the prediction for ``task`` (a callable picks it from the result)."""
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
+        if callable(task):
+            task = task(rec)
         task = rec.map_task if task is None else task
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
@@ -926,7 +940,7 @@ class IntentionModel:
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         times = times + t0
         mean, gm = self._unshift(mean, gm, y, obs_dims)
-        return Prediction(
+        return rec, Prediction(
             task, times, mean, cov, t_end + t0, rec.durations[task].onset + t0, gm, gc, rec
         )
 

@@ -31,11 +31,12 @@ from predictor.io import load_dataset
 from predictor.recognition import IntentionModel
 from predictor.selection import SelectedModel
 
-#: Candidate configurations of the project's best method. The choice between them is made
-#: inside every leave-one-out fold by 3-fold cross-validation on the training demonstrations
-#: only (predictor.selection.SelectedModel, score = mean log posterior of the true task): the
-#: onset-aligned, start-relative phase with the joint onset/duration prior, or the phase from
-#: the start of the recording (the "bayes" method).
+#: The two phase models behind the project's methods: the onset-aligned, start-relative phase
+#: with the joint onset/duration prior ("onset"), and the phase from the start of the recording
+#: ("bayes"). "best" pools their task posteriors (logarithmic opinion pool, equal weights,
+#: predictor.ensemble.PooledModel); "select" chooses one of them inside every leave-one-out
+#: fold by cross-validation on the training demonstrations only
+#: (predictor.selection.SelectedModel, score = mean log posterior of the true task).
 BEST_CANDIDATES = (
     dict(n_basis=12, noise=1e-5, onset_threshold=0.005, onset_prior=True, relative_to_start=True),
     dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False),
@@ -45,7 +46,7 @@ PAPER = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
-METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "pool", "best")
+METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "select", "best")
 
 
 CHOSEN: dict[str, list[str]] = {}
@@ -55,11 +56,11 @@ INNER_FOLDS = 10
 def make_model(method: str):
     if method == "2017":
         return Baseline2017(n_basis=5, noise=1e-5)
-    if method == "best":
+    if method == "select":
         return SelectedModel(BEST_CANDIDATES, n_folds=INNER_FOLDS, fractions=(0.3,), windows=(0.5,))
     if method == "onset":
         return IntentionModel(**BEST_CANDIDATES[0])
-    if method == "pool":
+    if method == "best":
         return PooledModel(BEST_CANDIDATES)
     if method in ("mean", "ml", "distance", "model", "bayes"):
         return IntentionModel(duration_method=method, **PAPER)
@@ -116,7 +117,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
         rec = data[task][i]
         for method in methods:
             model = make_model(method).fit(train, times)
-            if method == "best":
+            if method == "select":
                 chosen.setdefault(name, []).append(
                     "onset" if model.best_params_["onset_threshold"] is not None else "start"
                 )
@@ -166,7 +167,7 @@ def main(argv=None):
     ap.add_argument("--methods", default=",".join(METHODS), help=f"comma separated, from {METHODS}")
     ap.add_argument("--json", type=Path, help="write the rows to this JSON file")
     ap.add_argument("--inner-folds", type=int, default=INNER_FOLDS,
-                    help="folds of the inner cross-validation of the 'best' method")  # fmt: skip
+                    help="folds of the inner cross-validation of the 'select' method")  # fmt: skip
     ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
     args = ap.parse_args(argv)
     INNER_FOLDS = args.inner_folds
@@ -193,7 +194,7 @@ def main(argv=None):
         )
     for name, picks in CHOSEN.items():
         print(
-            f"best on {name}: phase model chosen per fold "
+            f"select on {name}: phase model chosen per fold "
             f"{ {p: picks.count(p) for p in sorted(set(picks))} }"
         )
     if args.json:

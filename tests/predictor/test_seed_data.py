@@ -56,3 +56,15 @@ def test_heights_full_leave_one_out(seed_data):
     data = load_dataset(seed_data / "heights")
     rec, _ = leave_one_out(data, lambda: IntentionModel(**ONSET), window(0.5))
     assert rec >= 0.75
+
+
+def test_flt_pool_recognises_at_30_percent(seed_data):
+    """Regression check for the project's best method (issue 4): 98.3 % on the full LOO."""
+    from predictor.ensemble import PooledModel
+
+    data = load_dataset(seed_data / "FLT")
+    members = [ONSET, dict(START, relative_to_start=False)]
+    rec, _ = leave_one_out(
+        data, lambda: PooledModel(members), lambda r: int(round(0.3 * len(r.time))), every=2
+    )
+    assert rec >= 0.95

@@ -168,6 +168,7 @@ def main(argv=None):
     ap.add_argument("--json", type=Path, help="write the rows to this JSON file")
     ap.add_argument("--inner-folds", type=int, default=INNER_FOLDS,
                     help="folds of the inner cross-validation of the 'select' method")  # fmt: skip
+    ap.add_argument("--plots", type=Path, help="write accuracy-curve figures (PNG) to this folder")
     ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
     args = ap.parse_args(argv)
     INNER_FOLDS = args.inner_folds
@@ -197,6 +198,21 @@ def main(argv=None):
             f"select on {name}: phase model chosen per fold "
             f"{ {p: picks.count(p) for p in sorted(set(picks))} }"
         )
+    if args.plots:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from predictor.plotting import plot_accuracy
+
+        args.plots.mkdir(parents=True, exist_ok=True)
+        for name in sorted({r["dataset"] for r in rows}):
+            for proto in sorted({r["protocol"] for r in rows if r["dataset"] == name}):
+                fig = plot_accuracy(rows, name, proto)
+                fig.savefig(args.plots / f"accuracy_{name}_{proto}.png", dpi=120)
+                plt.close(fig)
+        print(f"wrote figures to {args.plots}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(rows, indent=1))

@@ -45,8 +45,16 @@ class PooledModel:
     ----------
     members : sequence of dict
         Keyword arguments of each member :class:`IntentionModel`.
-    weights : sequence of float, optional
-        Pool weights (normalised to sum to one); default equal weights.
+    weights : sequence of float, "cv", or None
+        Pool weights (normalised to sum to one); None gives equal weights. ``"cv"`` chooses
+        them on the training demonstrations only: the members' task posteriors on held-out
+        folds (:func:`predictor.selection.inner_posteriors`) score every weight vector of a
+        grid by the mean log pooled posterior of the true task.
+    n_folds : int
+        Inner folds for ``weights="cv"``.
+    weight_grid : sequence of float
+        Candidate weights of the first member for ``weights="cv"`` with two members (the
+        second gets 1 - w); with more members, the grid's values on each member, normalised.
 
     Attributes
     ----------
@@ -54,9 +62,17 @@ class PooledModel:
     tasks_ : tuple of str
     """
 
-    def __init__(self, members: Sequence[dict], weights: Sequence[float] | None = None) -> None:
+    def __init__(
+        self,
+        members: Sequence[dict],
+        weights: Sequence[float] | str | None = None,
+        n_folds: int = 5,
+        weight_grid: Sequence[float] = (0.0, 0.25, 0.5, 0.75, 1.0),
+    ) -> None:
         self.members = members
         self.weights = weights
+        self.n_folds = n_folds
+        self.weight_grid = weight_grid
 
     def fit(
         self,
@@ -78,7 +94,14 @@ class PooledModel:
         """
         if len(self.members) == 0:
             raise ValueError("members must hold at least one configuration, got none")
-        w = np.ones(len(self.members)) if self.weights is None else np.asarray(self.weights, float)
+        if isinstance(self.weights, str):
+            if self.weights != "cv":
+                raise ValueError(f"weights must be a sequence, None or 'cv', got {self.weights!r}")
+            w = self._cv_weights(demos, times, dt)
+        elif self.weights is None:
+            w = np.ones(len(self.members))
+        else:
+            w = np.asarray(self.weights, float)
         if w.shape != (len(self.members),) or np.any(w < 0) or not w.sum() > 0:
             raise ValueError(
                 f"weights must be {len(self.members)} non-negative numbers, got {self.weights!r}"
@@ -87,6 +110,38 @@ class PooledModel:
         self.models_ = [IntentionModel(**dict(p)).fit(demos, times, dt) for p in self.members]
         self.tasks_ = self.models_[0].tasks_
         return self
+
+    def _cv_weights(self, demos, times, dt) -> np.ndarray:
+        from itertools import product
+
+        from .promp import check_trajectories
+        from .selection import inner_posteriors
+
+        ys = {
+            k: check_trajectories(v, None if times is None else times[k], dt)[0]
+            for k, v in demos.items()
+        }
+        ts = {
+            k: check_trajectories(v, None if times is None else times[k], dt)[1]
+            for k, v in demos.items()
+        }
+        posts, truth = inner_posteriors(self.members, ys, ts, self.n_folds)
+        if len(self.members) == 2:
+            cands = [np.array([g, 1.0 - g]) for g in self.weight_grid]
+        else:
+            cands = [np.array(c) for c in product(self.weight_grid, repeat=len(self.members))]
+            cands = [c / c.sum() for c in cands if c.sum() > 0]
+        logp = np.log(np.maximum(posts, 1e-300))  # (n, M, K)
+        best, best_score = cands[0], -np.inf
+        for c in cands:
+            pooled = np.einsum("m,nmk->nk", c, logp)
+            pooled -= pooled.max(axis=1, keepdims=True)
+            lp = pooled - np.log(np.exp(pooled).sum(axis=1, keepdims=True))
+            score = float(np.mean(np.maximum(lp[np.arange(len(truth)), truth], np.log(1e-3))))
+            if score > best_score:
+                best, best_score = c, score
+        self.cv_score_ = best_score
+        return best
 
     def _check(self) -> None:
         if not hasattr(self, "models_"):

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from .promp import NotFittedError
 from .recognition import IntentionModel, Prediction, Recognition
 
-__all__ = ["SelectedModel", "cross_validate"]
+__all__ = ["SelectedModel", "cross_validate", "inner_posteriors"]
 
 
 def _resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
@@ -102,6 +102,63 @@ def cross_validate(
                     logp.append(np.log(max(rec.posterior[rec.tasks.index(k)], 1e-3)))
     rmse = float(np.mean(errs)) if errs else float("nan")
     return float(np.mean(hits)), rmse, float(np.mean(logp))
+
+
+def inner_posteriors(
+    candidates: Sequence[dict],
+    demos: Mapping[str, Sequence[np.ndarray]],
+    times: Mapping[str, Sequence[np.ndarray]],
+    n_folds: int = 5,
+    fractions: Sequence[float] = (0.3,),
+    windows: Sequence[float] = (0.5,),
+    rng: np.random.Generator | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Task posteriors of several configurations on held-out training demonstrations.
+
+    Parameters
+    ----------
+    candidates : sequence of dict
+        Keyword arguments of :class:`IntentionModel`.
+    demos, times : mapping of str to sequence of ndarray
+        Demonstrations (each shape (n_i, D)) and time stamps per task.
+    n_folds : int
+        Folds (per task, round robin after a shuffle).
+    fractions, windows : sequence of float
+        Observed fractions and windows (s) at which each held-out demonstration is recognised.
+    rng : numpy.random.Generator, optional
+        Fold assignment (default seeded with 0).
+
+    Returns
+    -------
+    posteriors : ndarray, shape (n_tests, n_candidates, K)
+        Task posteriors of each candidate for each held-out test.
+    truth : ndarray, shape (n_tests,)
+        Index of the true task of each test.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    tasks = list(demos)
+    folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
+    posts, truth = [], []
+    for f in range(n_folds):
+        train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in tasks}
+        ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in tasks}
+        if any(len(v) < 2 for v in train.values()):
+            continue
+        models = [IntentionModel(**dict(c)).fit(train, ttrain) for c in candidates]
+        for ki, k in enumerate(tasks):
+            for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
+                if g != f:
+                    continue
+                n = len(t)
+                ks = [int(round(p * n)) for p in fractions]
+                ks += [int(np.searchsorted(t - t[0], w, side="right")) for w in windows]
+                for n_obs in ks:
+                    if n_obs >= n - 1:
+                        continue
+                    n_obs = max(n_obs, 2)
+                    posts.append([m.recognise(t[:n_obs], y[:n_obs]).posterior for m in models])
+                    truth.append(ki)
+    return np.asarray(posts), np.asarray(truth, dtype=int)
 
 
 class SelectedModel:

@@ -46,7 +46,7 @@ PAPER = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
-METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "select", "best")
+METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "select", "best", "pool-cv")
 
 
 CHOSEN: dict[str, list[str]] = {}
@@ -62,6 +62,8 @@ def make_model(method: str):
         return IntentionModel(**BEST_CANDIDATES[0])
     if method == "best":
         return PooledModel(BEST_CANDIDATES)
+    if method == "pool-cv":
+        return PooledModel(BEST_CANDIDATES, weights="cv", n_folds=INNER_FOLDS)
     if method in ("mean", "ml", "distance", "model", "bayes"):
         return IntentionModel(duration_method=method, **PAPER)
     raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")
@@ -117,6 +119,10 @@ def evaluate(name, data, methods, observed, windows, limit=None):
         rec = data[task][i]
         for method in methods:
             model = make_model(method).fit(train, times)
+            if method == "pool-cv":
+                chosen.setdefault(name + " pool-cv weight of onset", []).append(
+                    f"{model.pool_weights_[0]:.2f}"
+                )
             if method == "select":
                 chosen.setdefault(name, []).append(
                     "onset" if model.best_params_["onset_threshold"] is not None else "start"
@@ -194,10 +200,7 @@ def main(argv=None):
             f"{r['endpoint_mm']:6.1f} {r['duration_err_pct']:6.1f} {r['ms_per_prediction']:6.2f}"
         )
     for name, picks in CHOSEN.items():
-        print(
-            f"select on {name}: phase model chosen per fold "
-            f"{ {p: picks.count(p) for p in sorted(set(picks))} }"
-        )
+        print(f"{name}: choice per fold { {p: picks.count(p) for p in sorted(set(picks))} }")
     if args.plots:
         import matplotlib
 

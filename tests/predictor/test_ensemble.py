@@ -28,3 +28,16 @@ def test_pool_is_the_normalised_geometric_mean():
     np.testing.assert_allclose(single.predict(t[:35], y[:35]).mean, ma.predict(t[:35], y[:35]).mean)
     with pytest.raises(ValueError, match="weights"):
         PooledModel([A, B], weights=[1.0]).fit(demos, times)
+
+
+def test_cv_weights_come_from_training_folds():
+    rng = np.random.default_rng(1)
+    demos, times = dataset(rng, n=6)
+    pool = PooledModel([A, B], weights="cv", n_folds=3).fit(demos, times)
+    w = pool.pool_weights_
+    assert w.sum() == pytest.approx(1.0) and w[0] in pool.weight_grid
+    assert np.isfinite(pool.cv_score_)
+    t, y = reach(GOALS["c"], 0.8, onset=0.2, rng=rng)
+    assert pool.predict(t[:45], y[:45]).task == "c"
+    with pytest.raises(ValueError, match="'cv'"):
+        PooledModel([A, B], weights="magic").fit(demos, times)

@@ -58,6 +58,7 @@ COLOURS = {
     "hold": "tab:gray",
     "extrapolate": "tab:orange",
     "nearest": "tab:green",
+    "promp_true_duration": "tab:cyan",
     "rl": "tab:purple",
 }
 
@@ -84,8 +85,8 @@ def plot_vs_release(rows: list[dict], path: Path) -> Path:
         rs = sorted((r for r in rows if r["agent"] == a), key=lambda r: r["release"])
         x = [100 * r["release"] for r in rs]
         style = dict(color=COLOURS.get(a), marker="o", label=a, lw=2 if a == "promp" else 1.2)
-        if a == "oracle":
-            style["ls"] = "--"
+        if a in ("oracle", "promp_true_duration"):
+            style["ls"] = "--"  # ceilings: told the truth
         ax1.plot(x, [r["success_pct"] for r in rs], **style)
         med = np.array([r["goal_err_median_mm"] for r in rs])
         p90 = np.array([r["goal_err_p90_mm"] for r in rs])
@@ -98,7 +99,7 @@ def plot_vs_release(rows: list[dict], path: Path) -> Path:
     ax1.set_title(f"{env}: success (goal within 3 cm)", fontsize=10)
     ax2.set(xlabel="release (% of the movement)", ylabel="goal error (mm)", yscale="log")
     ax2.axhline(30, color="red", lw=0.8, ls=":")
-    ax2.set_title("goal error: median (line) to 90th percentile", fontsize=10)
+    ax2.set_title("goal error: median (line) to 90th pct (below 0.5 mm drawn at 0.5)", fontsize=9)
     ax1.legend(fontsize=8, loc="lower right")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)

@@ -44,6 +44,7 @@ METHODS = {
     "nearest": "nearest",
     "extrapolate": "extrapolate",
     "hold": "hold",
+    "promp_true_duration": "ProMP told the true duration (ceiling)",
 }
 RL = ("ppo", "sac", "recurrent_ppo", "ppo_nohist", "sac_her")
 COLOURS = {
@@ -57,6 +58,7 @@ COLOURS = {
     "nearest": "tab:green",
     "extrapolate": "tab:orange",
     "hold": "tab:gray",
+    "promp_true_duration": "tab:cyan",
 }
 
 
@@ -221,10 +223,18 @@ def markdown(
             if best is None:
                 continue
             bm = stats[best]["success_pct"][rel][0]
+            top = max(
+                (r["success_pct"], a, run["config"]["seed"])
+                for a in learned
+                for run in rl[a]
+                for r in run["rows"]
+                if float(r["release"]) == rel
+            )
             verdict = "ProMP ahead" if pm > bm else ("tie" if pm == bm else "RL ahead")
             lines.append(
-                f"- {rel:.0%} release: ProMP agent {pm:.1f} % vs best RL without the goal "
-                f"({METHODS[best]}) {bm:.1f} %: {verdict}."
+                f"- {rel:.0%} release: ProMP agent {pm:.1f} % vs the best RL method without the "
+                f"goal ({METHODS[best]}, mean over seeds) {bm:.1f} %: {verdict}. Best single "
+                f"RL run: {METHODS[top[1]]} seed {top[2]}, {top[0]:.1f} %."
             )
         lines.append("")
     lines += [

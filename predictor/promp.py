@@ -477,7 +477,9 @@ class ProMP:
         phi = self.design(z)
         m, d = phi.shape[1], self.n_dims_
         s = self.weight_cov_.reshape(d, m, d, m)
-        cov = np.einsum("tm,imjn,tn->tij", phi, s, phi)
+        # two stages instead of one three-operand einsum: (phi S) then the contraction with phi
+        ps = (phi @ s.transpose(1, 0, 2, 3).reshape(m, d * d * m)).reshape(-1, d, d, m)
+        cov = np.einsum("tijn,tn->tij", ps, phi)
         if include_noise:
             cov = cov + np.diag(self.noise_)
         return cov

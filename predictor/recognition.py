@@ -33,7 +33,14 @@ from .duration import (
 )
 from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories, phases_from_times
 
-__all__ = ["BlockStats", "IntentionModel", "Prediction", "Recognition", "batched_log_marginal"]
+__all__ = [
+    "BlockStats",
+    "IntentionModel",
+    "Prediction",
+    "Recognition",
+    "batched_log_marginal",
+    "stacked_log_marginal",
+]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -159,6 +166,9 @@ class BlockStats:
         Number of samples seen (including any dwell samples left out of the statistics).
     log_jacobian : float
         Log-Jacobian of the noise whitening over all observed dimensions (0 for white noise).
+    computed : ndarray of bool, shape (J,), or None
+        Candidates whose ``gram`` and ``cross`` were computed (None: all). The batch path
+        skips the candidates that the block already rules out.
     """
 
     t_last: float
@@ -171,15 +181,21 @@ class BlockStats:
     y_last: NDArray[np.float64]
     n_observed: int
     log_jacobian: float = 0.0
+    computed: NDArray[np.bool_] | None = None
 
     def allowed(self, grid: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Candidate durations compatible with the block (the movement is not over yet)."""
-        if self.onset is None:
-            return np.ones(grid.size, bool)
-        ok = grid >= (self.t_last - self.onset)
-        if not ok.any():
-            ok[-1] = True
-        return ok
+        return _allowed(grid, self.onset, self.t_last)
+
+
+def _allowed(grid: NDArray[np.float64], onset: float | None, t_last: float) -> NDArray[np.bool_]:
+    """Candidate durations not shorter than the movement elapsed since the onset."""
+    if onset is None:
+        return np.ones(grid.size, bool)
+    ok = grid >= (t_last - onset)
+    if not ok.any():
+        ok[-1] = True
+    return ok
 
 
 def batched_log_marginal(
@@ -266,6 +282,88 @@ def batched_log_marginal(
     ).sum(-1)
     ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
     return ll, c, u
+
+
+def stacked_log_marginal(
+    prec: NDArray[np.float64],
+    logdet_sigma: NDArray[np.float64],
+    mu: NDArray[np.float64],
+    gram: NDArray[np.float64],
+    cross: NDArray[np.float64],
+    sumsq: NDArray[np.float64],
+    noise: NDArray[np.float64],
+    n_samples: int,
+    bound: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Log marginal likelihood of one block for K tasks and J candidates in one factorisation.
+
+    Same quantity as :func:`batched_log_marginal`, in the precision form: with
+    ``S = diag(r_d^-1/2)`` per block, ``Sigma^-1 + A = S H S`` where
+    ``H = S^-1 Sigma^-1 S^-1 + I_d (x) G``. ``S^-1 Sigma^-1 S^-1`` is precomputed per task, so
+    building H for a candidate is an addition of its Gram matrix to the diagonal blocks (no
+    matrix product), and one batched Cholesky factorisation of the stacked (K * J) augmented
+    matrices ``[[H, g], [g^T, s]]`` gives every log-determinant and quadratic form:
+
+    * ``log |Phi Sigma Phi^T + R| = n log|R_d| + log|Sigma| + log|H| - M sum_d log r_d``;
+    * ``e^T (Phi Sigma Phi^T + R)^-1 e = e^T R^-1 e - g^T H^-1 g`` (Woodbury), with
+      ``e = y - Phi mu`` and ``g = S^-1 Phi^T R^-1 e``.
+
+    Parameters
+    ----------
+    prec : ndarray, shape (K, d * M, d * M)
+        ``S^-1 Sigma^-1 S^-1`` of the observed dimensions of each task.
+    logdet_sigma : ndarray, shape (K,)
+        ``log |Sigma|`` of the same blocks.
+    mu : ndarray, shape (K, d * M)
+        Prior weight means.
+    gram : ndarray, shape (J, M, M)
+        ``phi^T phi`` per candidate.
+    cross : ndarray, shape (J, M, d)
+        ``phi^T y`` per candidate.
+    sumsq : ndarray, shape (d,)
+        ``sum_t y_t^2`` per dimension.
+    noise : ndarray, shape (K, d)
+        Observation noise variances.
+    n_samples : int
+        Number of observed time steps.
+    bound : ndarray, shape (K,)
+        ``1 / lambda_min`` of ``prec`` (or any larger number).
+
+    Returns
+    -------
+    ll : ndarray, shape (K, J)
+        Log marginal likelihoods.
+    """
+    n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
+    d = noise.shape[1]
+    p = m * d
+    mus = mu.reshape(n_tasks, d, m)
+    inv_sd = 1.0 / np.sqrt(noise)  # (K, d)
+    gmu = np.einsum("jab,kdb->kjda", gram, mus)  # G mu_kd, (K, J, d, M)
+    crs = np.swapaxes(cross, 1, 2)  # (J, d, M)
+    g = (crs[None] - gmu) * inv_sd[:, None, :, None]  # S^-1 Phi^T R^-1 e, (K, J, d, M)
+    r_r = (
+        (sumsq[None, None] - 2.0 * np.einsum("jda,kda->kjd", crs, mus)
+         + np.einsum("kjda,kda->kjd", gmu, mus)) / noise[:, None]
+    ).sum(-1)  # fmt: skip
+    aug = np.empty((n_tasks, n_cand, p + 1, p + 1))
+    aug[:, :, :p, :p] = prec[:, None]
+    for k in range(d):
+        sl = slice(k * m, (k + 1) * m)
+        aug[:, :, sl, sl] += gram[None]
+    gv = g.reshape(n_tasks, n_cand, p)
+    aug[:, :, p, :p] = gv
+    aug[:, :, :p, p] = gv
+    # g^T H^-1 g <= g^T g / lambda_min(H) <= g^T g * bound (H >= S^-1 Sigma^-1 S^-1), so
+    # this keeps the augmented matrix PD; the value of s does not change u = C^-1 g
+    aug[:, :, p, p] = (gv * gv).sum(-1) * bound[:, None] + 1.0
+    full = np.linalg.cholesky(aug)
+    u = full[:, :, p, :p]
+    quad = r_r - (u * u).sum(-1)
+    logdet_h = 2.0 * np.log(np.diagonal(full[:, :, :p, :p], axis1=-2, axis2=-1)).sum(-1)
+    log_r = np.log(noise).sum(-1)  # (K,)
+    logdet = ((n_samples - m) * log_r + logdet_sigma)[:, None] + logdet_h
+    return -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
 
 
 def _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples):
@@ -598,11 +696,30 @@ class IntentionModel:
         return tt, yy, obs_dims, onset
 
     def _grid_stats(
-        self, tt: NDArray[np.float64], yy: NDArray[np.float64], onset: float | None, n_obs: int
+        self,
+        tt: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        onset: float | None,
+        n_obs: int,
+        skip_ruled_out: bool = False,
     ) -> BlockStats:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
         basis = self.promps_[self.tasks_[0]].basis
+        if skip_ruled_out and self.noise_time_constant is None and onset is not None:
+            # candidates shorter than the elapsed movement are ruled out (BlockStats.allowed):
+            # compute the statistics of the others only
+            keep = _allowed(grid, onset, float(tt[-1]))
+            if not keep.all():
+                idx = np.flatnonzero(keep)
+                sub = self._grid_stats_on(tt, yy, on, grid[idx], basis)
+                gram = np.zeros((grid.size, *sub[0].shape[1:]))
+                cross = np.zeros((grid.size, *sub[1].shape[1:]))
+                gram[idx], cross[idx] = sub
+                return BlockStats(
+                    float(tt[-1]), onset, gram, cross, (yy**2).sum(axis=0), yy.shape[0],
+                    yy[0], yy[-1], n_obs, computed=keep,
+                )  # fmt: skip
         if self.noise_time_constant is not None:
             z = np.minimum(np.maximum(tt - on, 0.0)[None, :] / grid[:, None], 1.0)
             phi_w, y_w, log_jac = self._whiten(tt, basis(z), yy)
@@ -611,6 +728,22 @@ class IntentionModel:
                 float(tt[-1]), onset, phit @ phi_w, phit @ y_w, (y_w**2).sum(axis=0),
                 yy.shape[0], yy[0], yy[-1], n_obs, log_jac,
             )  # fmt: skip
+        gram, cross = self._grid_stats_on(tt, yy, on, grid, basis)
+        return BlockStats(
+            float(tt[-1]),
+            onset,
+            gram,
+            cross,
+            (yy**2).sum(axis=0),
+            yy.shape[0],
+            yy[0],
+            yy[-1],
+            n_obs,
+        )
+
+    @staticmethod
+    def _grid_stats_on(tt, yy, on, grid, basis):
+        """White-noise ``phi^T phi`` (J, M, M) and ``phi^T y`` (J, M, d) for the durations."""
         # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
         pre = int(np.searchsorted(tt, on, side="right"))
         phi0 = basis(np.zeros(1))[0]  # (M,)
@@ -628,17 +761,7 @@ class IntentionModel:
             cross = cross + phit @ yy[pre:]
         else:
             gram, cross = gram.copy(), cross.copy()
-        return BlockStats(
-            float(tt[-1]),
-            onset,
-            gram,
-            cross,
-            (yy**2).sum(axis=0),
-            yy.shape[0],
-            yy[0],
-            yy[-1],
-            n_obs,
-        )
+        return gram, cross
 
     def _ar_coefficients(self, tt: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         """Per-step AR(1) coefficients rho_t and innovation scales 1 / sqrt(1 - rho_t^2)."""
@@ -662,26 +785,76 @@ class IntentionModel:
         y_w[1:] = (yy[1:] - rho[:, None] * yy[:-1]) * scale[:, None]
         return phi_w, y_w, float(yy.shape[1] * np.log(scale).sum())
 
+    def _stacked_prior(self, dims: tuple[int, ...]) -> tuple:
+        """Per-task precision-form quantities of the observed dims, stacked over tasks."""
+        noise = np.stack([self._noise(k)[list(dims)] for k in self.tasks_])
+        key = ("stacked", dims, noise.tobytes())
+        if key not in self._chol_cache:
+            from scipy.linalg import solve_triangular
+
+            mus, precs, logdets, bounds = [], [], [], []
+            for i, k in enumerate(self.tasks_):
+                mu, chol = self._sub_prior(k, dims)
+                p = mu.size
+                m = p // len(dims)
+                li = solve_triangular(chol, np.eye(p), lower=True, check_finite=False)
+                sd = np.repeat(np.sqrt(noise[i]), m)
+                prec = (li.T @ li) * sd[:, None] * sd[None, :]
+                prec = 0.5 * (prec + prec.T)
+                mus.append(mu)
+                precs.append(prec)
+                logdets.append(2.0 * np.log(np.diagonal(chol)).sum())
+                bounds.append(2.0 / max(float(np.linalg.eigvalsh(prec)[0]), 1e-300))
+            self._chol_cache[key] = (
+                np.stack(mus), np.stack(precs), np.array(logdets), noise, np.array(bounds)
+            )  # fmt: skip
+        return self._chol_cache[key]
+
     def _task_loglik(
-        self, task: str, st: BlockStats, obs_dims: list[int], use_dims: Sequence[int] | None
+        self,
+        task: str,
+        st: BlockStats,
+        obs_dims: list[int],
+        use_dims: Sequence[int] | None,
+        candidates: NDArray[np.bool_] | None = None,
     ) -> NDArray[np.float64]:
+        """Log marginal likelihood over the grid; ``-inf`` outside ``candidates``.
+
+        Only the candidates in ``candidates`` (default those allowed by the block, see
+        :meth:`BlockStats.allowed`, and whose statistics were computed) are evaluated, for all
+        tasks at once; the others are computed on demand when a later call asks for them.
+        """
         dims = tuple(obs_dims) if use_dims is None else tuple(int(d) for d in use_dims)
         cache = st.__dict__.setdefault("_ll_cache", {})
+        n_grid = st.gram.shape[0]
+        if candidates is None:
+            candidates = self._default_candidates(st)
         if dims not in cache:
             if not set(dims) <= set(obs_dims):
                 raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
+            cache[dims] = (np.full((len(self.tasks_), n_grid), -np.inf), np.zeros(n_grid, bool))
+        lls, done = cache[dims]
+        todo = candidates & ~done
+        if todo.any():
             cols = [obs_dims.index(d) for d in dims]
-            cross = np.ascontiguousarray(st.cross[:, :, cols])
+            idx = np.flatnonzero(todo)
+            cross = st.cross[idx][:, :, cols]
             sumsq = st.sumsq[cols]
-            cache[dims] = {}
-            for k in self.tasks_:
-                # one call per task: numpy's batched matmul is much slower when broadcast
-                # over a task axis than a short Python loop over K tasks
-                mu, chol = self._sub_prior(k, dims)
-                noise = self._noise(k)[list(dims)]
-                ll, _, _ = batched_log_marginal(mu, chol, st.gram, cross, sumsq, noise, st.n)
-                cache[dims][k] = ll + st.log_jacobian * len(dims) / st.sumsq.size
-        return cache[dims][task]
+            mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
+            ll = stacked_log_marginal(
+                precs, logdets, mus, st.gram[idx], cross, sumsq, noise, st.n, bounds
+            )
+            lls[:, idx] = ll + st.log_jacobian * len(dims) / st.sumsq.size
+            done[idx] = True
+        return lls[self.tasks_.index(task)]
+
+    def _default_candidates(self, st: BlockStats) -> NDArray[np.bool_]:
+        if self.arrival_threshold is not None:
+            ok = np.ones(self.grid_.size, bool)
+        else:
+            ok = st.allowed(self.grid_)
+        computed = st.__dict__.get("computed")
+        return ok if computed is None else ok & computed
 
     def _estimate(
         self, task: str, method: str, obs_dims: list[int], st: BlockStats
@@ -750,6 +923,11 @@ class IntentionModel:
             dur = float(np.clip(dur, grid[0], grid[-1]))
             crit = -np.abs(np.log(grid) - np.log(dur))
         j = int(np.argmax(crit))
+        if not np.isfinite(ll_rec[j]):
+            # a candidate the block rules out (skipped so far): evaluate it now
+            one = np.zeros(grid.size, bool)
+            one[j] = True
+            ll_rec = self._task_loglik(task, st, obs_dims, rec_dims, candidates=one)
         # likelihood at the chosen duration (nearest grid point)
         evidence = float(ll_rec[j]) + onset_ll
         return DurationEstimate(method, dur, dur, on, grid, crit), evidence
@@ -783,11 +961,17 @@ class IntentionModel:
         post = np.exp(ev - logsumexp(ev))
         return Recognition(self.tasks_, post, ev, durs)
 
+    def _skips_ruled_out(self, method: str | None) -> bool:
+        """Whether the estimator never looks at candidates the block rules out."""
+        method = self.duration_method if method is None else method
+        return self.arrival_threshold is None and method in ("bayes", "ml", "distance")
+
     def _recognise_block(self, tt, yy, obs_dims, onset, n_obs, method) -> Recognition:
         offsets = self.onset_offsets
         if onset is None or not offsets:
+            skip = self._skips_ruled_out(method)
             return self.recognise_from_stats(
-                self._grid_stats(tt, yy, onset, n_obs), obs_dims, method
+                self._grid_stats(tt, yy, onset, n_obs, skip), obs_dims, method
             )
         # marginalise a small uniform uncertainty on the detected onset (threshold crossings
         # jitter by a few samples): evidence averaged over the offsets, durations from the
@@ -796,7 +980,11 @@ class IntentionModel:
         for off in offsets:
             on = min(max(onset + off, 0.0), float(tt[-1]))
             recs.append(
-                self.recognise_from_stats(self._grid_stats(tt, yy, on, n_obs), obs_dims, method)
+                self.recognise_from_stats(
+                    self._grid_stats(tt, yy, on, n_obs, self._skips_ruled_out(method)),
+                    obs_dims,
+                    method,
+                )
             )
         ev = np.stack([r.log_evidence for r in recs])  # (L, K)
         total = np.array([logsumexp(ev[:, k]) for k in range(ev.shape[1])]) - np.log(len(recs))

@@ -239,6 +239,46 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     }  # fmt: skip
 
 
+def record_video(env_id: str, agent, seed: int, folder: Path, release: float, target) -> Path:
+    """Film one ProMP-agent episode through ``gymnasium.wrappers.RecordVideo`` (headless EGL).
+
+    320 x 240 pixels, every step (100 fps). With software rendering (no GPU) this takes
+    minutes, which is why it is off by default.
+
+    Parameters
+    ----------
+    env_id : str
+        Env id.
+    agent : object
+        The agent.
+    seed : int
+        Episode seed.
+    folder : pathlib.Path
+        Video folder.
+    release : float
+        Release fraction.
+    target : int or str
+        Intended target.
+
+    Returns
+    -------
+    pathlib.Path
+        The video file.
+    """
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(
+        make_env(env_id, render_mode="rgb_array", width=320, height=240),
+        video_folder=str(folder),
+        episode_trigger=lambda _: True,
+        name_prefix="example",
+        disable_logger=True,
+    )
+    run_episode(env, agent, seed, {"target": target, "release_fraction": release})
+    env.close()
+    return sorted(Path(folder).glob("example*.mp4"))[-1]
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -254,6 +294,11 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--config", default=str(evaluate_script.DEFAULT_CONFIG), help="YAML config")
     ap.add_argument("--out", type=Path, default=Path("results/pipeline"), help="output folder")
     ap.add_argument("--no-figures", action="store_true", help="skip the figures")
+    ap.add_argument(
+        "--video",
+        action="store_true",
+        help="also film the example episode (RecordVideo, mp4; minutes without a GPU)",
+    )
     ap.add_argument("--no-progress", action="store_true", help="no progress bars")
     args = ap.parse_args(argv)
     try:
@@ -320,6 +365,10 @@ def main(argv: list[str] | None = None) -> dict:
                 env_id, agent, model, eval_seed, out / "example_episode.png", 0.4, names[-1]
             )
             figures.append(p)
+            if args.video:
+                figures.append(
+                    record_video(env_id, agent, eval_seed, out / "video", 0.4, names[-1])
+                )
         timings["figures_s"] = time.perf_counter() - t0
     timings["total_s"] = time.perf_counter() - t_all
     meta = {

@@ -82,6 +82,7 @@ def load_promp(results: Path, env: str) -> tuple[list[dict[str, Any]], dict[str,
     base = results / env.split("/")[-1] / "promp"
     rows = json.loads((base / "eval.json").read_text()) if (base / "eval.json").is_file() else []
     cost = json.loads((base / "cost.json").read_text()) if (base / "cost.json").is_file() else {}
+    cost["_eval_config"] = str(base / "eval.config.json")
     return rows, cost
 
 
@@ -150,6 +151,16 @@ def markdown(
         "and the references are deterministic given the episodes (one evaluation).",
         "",
     ]
+    meta = Path(promp_cost.get("_eval_config", ""))
+    if promp_rows and meta.is_file():
+        argv = json.loads(meta.read_text()).get("argv", [])
+        lines += [
+            "ProMP agent and references: `" + " ".join(str(a) for a in argv) + "`, on a model "
+            f"fitted on {promp_cost.get('n_demos', '?')} demonstrations "
+            f"(`collect_demos.py --per-task {promp_cost.get('per_task', '?')} --seed "
+            f"{promp_cost.get('demo_seed', '?')}`, then `fit_promps.py`).",
+            "",
+        ]
     n_eps = {r["agent"]: r["episodes"] for r in promp_rows}
     for algo, runs in rl.items():
         n_eps[algo] = runs[0]["rows"][0]["episodes"]

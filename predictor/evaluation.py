@@ -215,7 +215,9 @@ def run_episode(
     t_reach, t_release, steps = float("nan"), float("nan"), 0
     while True:
         t0 = time.perf_counter()
-        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        action, state = agent.predict(
+            obs, state=state, episode_start=np.array([start]), deterministic=True
+        )
         latency.append((time.perf_counter() - t0) * 1e3)
         start = False
         if record:

@@ -1,5 +1,6 @@
 # Entry points used by the README and by CI. Everything runs in a local virtual environment.
-#   make demo       set up and run the main job end to end
+#   make demo       set up and run the main job end to end (ARGS="..." passes options to
+#                   scripts/run_pipeline.py)
 #   make test       set up, lint, and run the default test suite
 #   make test-slow  the slow tests (training, long evaluations)
 SHELL := /bin/bash
@@ -23,7 +24,7 @@ $(VENV)/.installed: pyproject.toml
 setup: $(VENV)/.installed
 
 demo: setup
-	$(PY) scripts/demo.py
+	$(PY) scripts/run_pipeline.py $(ARGS)
 
 lint: setup
 	$(VENV)/bin/ruff check .

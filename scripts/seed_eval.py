@@ -27,9 +27,10 @@ from tqdm import tqdm
 
 from predictor.baseline import Baseline2017
 from predictor.ensemble import PooledModel
-from predictor.io import load_dataset
+from predictor.io import load_dataset, load_record
 from predictor.recognition import IntentionModel
 from predictor.selection import SelectedModel
+from predictor.tuning import tune_multi_task, tune_single_task
 
 #: The two phase models behind the project's methods: the onset-aligned, start-relative phase
 #: with the joint onset/duration prior ("onset"), and the phase from the start of the recording
@@ -37,20 +38,73 @@ from predictor.selection import SelectedModel
 #: predictor.ensemble.PooledModel); "select" chooses one of them inside every leave-one-out
 #: fold by cross-validation on the training demonstrations only
 #: (predictor.selection.SelectedModel, score = mean log posterior of the true task).
-BEST_CANDIDATES = (
+BEST_CANDIDATES = [
     dict(n_basis=12, noise=1e-5, onset_threshold=0.005, onset_prior=True, relative_to_start=True),
     dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False),
-)
+]
 #: The 2017 framework (phase from the start of the recording) with the named estimators.
 PAPER = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
-METHODS = ("2017", "mean", "ml", "distance", "model", "bayes", "onset", "select", "best", "pool-cv")
+METHODS = (
+    "2017", "mean", "ml", "distance", "model", "bayes", "onset", "select", "best", "pool-cv",
+    "onset-wrench",
+)  # fmt: skip
+#: Methods fed positions and the 6-D wrench (recognition from positions, duration from wrench).
+WRENCH_METHODS = ("onset-wrench",)
 
 
 CHOSEN: dict[str, list[str]] = {}
 INNER_FOLDS = 10
+HYPER_SOURCE = "fixed (M = 12, noise 1e-5, onset 5 mm; chosen after looking at seed-data results)"
+
+#: Grid searched on the --hyper-from demonstrations (never on the evaluated datasets).
+TUNING_GRID = dict(n_basis=(8, 12, 16), noise=(1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4))
+ONSET_GRID = (0.003, 0.005, 0.01)
+TUNED_KEYS = ("n_basis", "noise", "onset_threshold")
+
+
+def tune_hyperparameters(folder: Path) -> str:
+    """Choose M, the noise and the onset threshold on another dataset.
+
+    A folder of class sub-folders (e.g. simulated demonstrations of the same targets written
+    by ``scripts/record_demos.py --layout classes``) is scored by the 5-fold cross-validated
+    recognition log score (``predictor.tuning.tune_multi_task``); a single-class folder of
+    ``record*.txt`` (e.g. ``traj1``) by the 5-fold predictive log-likelihood of the observed
+    block (``tune_single_task``). Both score the first 30 % and the first 0.5 s. The two phase
+    models are tuned separately. The module constants used by ``make_model`` are replaced;
+    returns a description of the choice.
+    """
+    data = dict(load_dataset(folder)) if any(p.is_dir() for p in folder.iterdir()) else {}
+    onset_base = {k: v for k, v in BEST_CANDIDATES[0].items() if k not in TUNED_KEYS}
+    start_base = {k: v for k, v in PAPER.items() if k not in ("n_basis", "noise")}
+    onset_grid = {**TUNING_GRID, "onset_threshold": ONSET_GRID}
+    if len(data) >= 2:
+        demos = {k: [r.position for r in v] for k, v in data.items()}
+        times = {k: [r.time for r in v] for k, v in data.items()}
+        on = tune_multi_task(demos, times, onset_base, onset_grid)
+        st = tune_multi_task(demos, times, start_base, TUNING_GRID)
+        n_demos = sum(map(len, demos.values()))
+        how = f"{n_demos} demonstrations of {len(demos)} classes, 5-fold log score"
+    else:
+        paths = sorted(folder.rglob("record*.txt"))
+        if not paths:
+            raise SystemExit(f"--hyper-from {folder}: no record*.txt files found")
+        recs = [load_record(p) for p in paths]
+        demos, times = [r.position for r in recs], [r.time for r in recs]
+        on = tune_single_task(demos, times, onset_base, onset_grid)
+        st = tune_single_task(demos, times, start_base, TUNING_GRID)
+        how = f"{len(recs)} single-class demonstrations, 5-fold predictive likelihood"
+    onset_params = {**BEST_CANDIDATES[0], **{k: on.best_params[k] for k in TUNED_KEYS}}
+    start_params = {**PAPER, "n_basis": st.best_params["n_basis"], "noise": st.best_params["noise"]}
+    BEST_CANDIDATES[:] = [onset_params, start_params]
+    PAPER.update(start_params)
+    pick = lambda p, keys: {k: p[k] for k in keys}  # noqa: E731
+    return (
+        f"chosen on {folder} ({how}): onset-aligned {pick(onset_params, TUNED_KEYS)}, "
+        f"from-start {pick(start_params, TUNED_KEYS[:2])}"
+    )
 
 
 def make_model(method: str):
@@ -60,6 +114,16 @@ def make_model(method: str):
         return SelectedModel(BEST_CANDIDATES, n_folds=INNER_FOLDS, fractions=(0.3,), windows=(0.5,))
     if method == "onset":
         return IntentionModel(**BEST_CANDIDATES[0])
+    if method == "onset-wrench":
+        # positions decide the task, the wrench (dims 3-8) only the duration; the wrench
+        # noise is set per fold from the training data in evaluate()
+        return IntentionModel(
+            **{
+                **BEST_CANDIDATES[0],
+                "recognition_dims": (0, 1, 2),
+                "duration_dims": tuple(range(3, 9)),
+            }
+        )
     if method == "best":
         return PooledModel(BEST_CANDIDATES)
     if method == "pool-cv":
@@ -118,7 +182,23 @@ def evaluate(name, data, methods, observed, windows, limit=None):
         times = {k: [r.time for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks}
         rec = data[task][i]
         for method in methods:
-            model = make_model(method).fit(train, times)
+            model = make_model(method)
+            obs = rec.position
+            if method in WRENCH_METHODS:
+                fit_demos = {
+                    k: [np.c_[r.position, r.wrench] for j, r in enumerate(data[k])
+                        if (k, j) != (task, i)]
+                    for k in tasks
+                }  # fmt: skip
+                # wrench noise: its per-axis variance over the training samples (the recorded
+                # wrench is close to noise); positions keep the method's noise
+                wr = np.concatenate([y[:, 3:] for v in fit_demos.values() for y in v])
+                pos_noise = np.broadcast_to(model.noise, (3,))
+                model.noise = np.r_[pos_noise, wr.var(axis=0)]
+                model.fit(fit_demos, times)
+                obs = np.c_[rec.position, rec.wrench]
+            else:
+                model.fit(train, times)
             if method == "pool-cv":
                 chosen.setdefault(name + " pool-cv weight of onset", []).append(
                     f"{model.pool_weights_[0]:.2f}"
@@ -132,7 +212,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
                 if n_obs is None:
                     continue
                 t0 = time.perf_counter()
-                pred = model.predict(rec.time[:n_obs], rec.position[:n_obs])
+                pred = model.predict(rec.time[:n_obs], obs[:n_obs])
                 ms = (time.perf_counter() - t0) * 1000
                 rmse, endpoint, dur_err = score(pred, rec.time, rec.position, n_obs)
                 acc.setdefault((method, proto, value), []).append(
@@ -155,13 +235,14 @@ def evaluate(name, data, methods, observed, windows, limit=None):
                 "endpoint_median_mm": round(float(np.median(a[:, 2])), 2),
                 "duration_err_pct": round(a[:, 3].mean(), 2),
                 "ms_per_prediction": round(float(np.median(a[:, 4])), 3),
+                "hyperparameters": HYPER_SOURCE if method != "2017" else "2017 (M = 5, 1e-5)",
             }
         )
     return rows
 
 
 def main(argv=None):
-    global INNER_FOLDS
+    global INNER_FOLDS, HYPER_SOURCE
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -176,8 +257,14 @@ def main(argv=None):
                     help="folds of the inner cross-validation of the 'select' method")  # fmt: skip
     ap.add_argument("--plots", type=Path, help="write accuracy-curve figures (PNG) to this folder")
     ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
+    ap.add_argument("--hyper-from", type=Path,
+                    help="choose M, noise and onset threshold on this folder of record*.txt "
+                    "(e.g. ../shared/seed-data/traj1) instead of the fixed values")  # fmt: skip
     args = ap.parse_args(argv)
     INNER_FOLDS = args.inner_folds
+    if args.hyper_from is not None:
+        HYPER_SOURCE = tune_hyperparameters(args.hyper_from)
+        print(HYPER_SOURCE)
     methods = [m for m in args.methods.split(",") if m]
     for m in methods:
         if m not in METHODS:

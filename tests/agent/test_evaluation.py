@@ -188,3 +188,18 @@ def test_pipeline_default_size(tmp_path):
     by = {(r["agent"], r["release"]): r for r in rows}
     assert by[("oracle", 0.4)]["success_pct"] == 100.0
     assert by[("promp", 0.6)]["success_pct"] >= 90.0
+
+
+@pytest.mark.seed_data
+def test_transfer_check_on_recordings(seed_data, flt_model):
+    """Env-learned ProMPs score the recorded FLT demonstrations (issue 5's transfer check)."""
+    from predictor.evaluation import recognise_recordings
+    from predictor.io import load_dataset
+
+    data = load_dataset(seed_data / "FLT")
+    data = {k: v[:5] for k, v in data.items()}
+    rows = recognise_recordings(flt_model, data, [0.4])
+    assert rows[0]["n_tests"] == 15 and 0.0 <= rows[0]["recognition_pct"] <= 100.0
+    assert set(rows[0]["recognition_by_task_pct"]) == {"front", "left", "top"}
+    with pytest.raises(ValueError, match="tasks"):
+        recognise_recordings(flt_model, {"elsewhere": data["front"]}, [0.4])

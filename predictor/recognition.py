@@ -43,6 +43,8 @@ __all__ = [
 ]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+#: Augmented matrices factorised per call of the batched Cholesky in stacked_log_marginal.
+_CHUNK = 32
 
 
 def logsumexp(x: NDArray[np.float64]) -> float:
@@ -346,21 +348,33 @@ def stacked_log_marginal(
         (sumsq[None, None] - 2.0 * np.einsum("jda,kda->kjd", crs, mus)
          + np.einsum("kjda,kda->kjd", gmu, mus)) / noise[:, None]
     ).sum(-1)  # fmt: skip
-    aug = np.empty((n_tasks, n_cand, p + 1, p + 1))
-    aug[:, :, :p, :p] = prec[:, None]
-    for k in range(d):
-        sl = slice(k * m, (k + 1) * m)
-        aug[:, :, sl, sl] += gram[None]
-    gv = g.reshape(n_tasks, n_cand, p)
-    aug[:, :, p, :p] = gv
-    aug[:, :, :p, p] = gv
+    gv = g.reshape(n_tasks * n_cand, p)
     # g^T H^-1 g <= g^T g / lambda_min(H) <= g^T g * bound (H >= S^-1 Sigma^-1 S^-1), so
     # this keeps the augmented matrix PD; the value of s does not change u = C^-1 g
-    aug[:, :, p, p] = (gv * gv).sum(-1) * bound[:, None] + 1.0
-    full = np.linalg.cholesky(aug)
-    u = full[:, :, p, :p]
-    quad = r_r - (u * u).sum(-1)
-    logdet_h = 2.0 * np.log(np.diagonal(full[:, :, :p, :p], axis1=-2, axis2=-1)).sum(-1)
+    s_last = ((gv * gv).sum(-1).reshape(n_tasks, n_cand) * bound[:, None] + 1.0).ravel()
+    uu = np.empty((n_tasks, n_cand))
+    logdet_h = np.empty((n_tasks, n_cand))
+    gv = gv.reshape(n_tasks, n_cand, p)
+    s_last = s_last.reshape(n_tasks, n_cand)
+    # factorise in chunks that stay in cache while they are built (one (K*J, P+1, P+1) array
+    # of a few MB is about 2.5x slower on a shared machine)
+    for t in range(n_tasks):
+        for a in range(0, n_cand, _CHUNK):
+            b = min(a + _CHUNK, n_cand)
+            aug = np.empty((b - a, p + 1, p + 1))
+            aug[:, :p, :p] = prec[t]
+            for k in range(d):
+                sl = slice(k * m, (k + 1) * m)
+                aug[:, sl, sl] += gram[a:b]
+            aug[:, p, :p] = gv[t, a:b]
+            aug[:, :p, p] = gv[t, a:b]
+            aug[:, p, p] = s_last[t, a:b]
+            full = np.linalg.cholesky(aug)
+            u = full[:, p, :p]
+            uu[t, a:b] = (u * u).sum(-1)
+            diag = np.diagonal(full[:, :p, :p], axis1=-2, axis2=-1)
+            logdet_h[t, a:b] = 2.0 * np.log(diag).sum(-1)
+    quad = r_r - uu
     log_r = np.log(noise).sum(-1)  # (K,)
     logdet = ((n_samples - m) * log_r + logdet_sigma)[:, None] + logdet_h
     return -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
@@ -754,11 +768,16 @@ class IntentionModel:
         if pre < tt.size:
             # phases beyond 1 only occur for candidates shorter than the elapsed movement,
             # which are excluded (BlockStats.allowed); clipping keeps the basis cheap there
-            z = np.minimum((tt[pre:] - on)[None, :] / grid[:, None], 1.0)  # (J, n')
-            phi = basis(z)  # (J, n', M)
-            phit = np.swapaxes(phi, 1, 2)
-            gram = gram + phit @ phi
-            cross = cross + phit @ yy[pre:]
+            gram, cross = gram.copy(), cross.copy()
+            dt_on, y_on = tt[pre:] - on, yy[pre:]
+            # a few candidates at a time, so that the (chunk, n', M) basis stays in cache
+            step = max(1, 32768 // (dt_on.size * phi0.size) + 1)
+            for a in range(0, grid.size, step):
+                z = np.minimum(dt_on[None, :] / grid[a : a + step, None], 1.0)  # (j, n')
+                phi = basis(z)  # (j, n', M)
+                phit = np.swapaxes(phi, 1, 2)
+                gram[a : a + step] += phit @ phi
+                cross[a : a + step] += phit @ y_on
         else:
             gram, cross = gram.copy(), cross.copy()
         return gram, cross

@@ -254,7 +254,7 @@ def main(argv=None):
     ap.add_argument("--methods", default=",".join(METHODS), help=f"comma separated, from {METHODS}")
     ap.add_argument("--json", type=Path, help="write the rows to this JSON file")
     ap.add_argument("--inner-folds", type=int, default=INNER_FOLDS,
-                    help="folds of the inner cross-validation of the 'select' method")  # fmt: skip
+                    help="inner cross-validation folds of select and pool-cv")  # fmt: skip
     ap.add_argument("--plots", type=Path, help="write accuracy-curve figures (PNG) to this folder")
     ap.add_argument("--limit", type=int, help="evaluate only this many random tests per dataset")
     ap.add_argument("--hyper-from", type=Path,

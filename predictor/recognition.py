@@ -43,8 +43,9 @@ __all__ = [
 ]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
-#: Augmented matrices factorised per call of the batched Cholesky in stacked_log_marginal.
-_CHUNK = 32
+#: Bytes of augmented matrices factorised per call of the batched Cholesky in
+#: stacked_log_marginal (small enough to stay in a core's cache while they are built).
+_CHUNK_BYTES = 1 << 19
 
 
 def logsumexp(x: NDArray[np.float64]) -> float:
@@ -358,9 +359,11 @@ def stacked_log_marginal(
     s_last = s_last.reshape(n_tasks, n_cand)
     # factorise in chunks that stay in cache while they are built (one (K*J, P+1, P+1) array
     # of a few MB is about 2.5x slower on a shared machine)
+    chunk = max(1, _CHUNK_BYTES // (8 * (p + 1) ** 2))
+    chunk = -(-n_cand // -(-n_cand // chunk))  # equal chunks
     for t in range(n_tasks):
-        for a in range(0, n_cand, _CHUNK):
-            b = min(a + _CHUNK, n_cand)
+        for a in range(0, n_cand, chunk):
+            b = min(a + chunk, n_cand)
             aug = np.empty((b - a, p + 1, p + 1))
             aug[:, :p, :p] = prec[t]
             for k in range(d):

@@ -185,6 +185,36 @@ def markdown(
                 + " |"
             )
         lines.append("")
+    # Success per target at the middle release: shows which targets a policy has learnt.
+    rel_t = 0.4 if 0.4 in releases else (releases[len(releases) // 2] if releases else None)
+    targets: list[str] = []
+    for r in promp_rows + [x for runs in rl.values() for run in runs for x in run["rows"]]:
+        for t in r.get("success_by_target_pct") or {}:
+            if t not in targets:
+                targets.append(t)
+    if rel_t is not None and targets:
+        lines += [
+            f"## Success per target at {rel_t:.0%} release (%)",
+            "",
+            "| method | " + " | ".join(targets) + " |",
+            "|" + "---|" * (1 + len(targets)),
+        ]
+        for m in methods:
+            if m in rl:
+                runs_rows = [run["rows"] for run in rl[m]]
+            else:
+                runs_rows = [[r for r in promp_rows if r["agent"] == m]]
+            cells = []
+            for t in targets:
+                vals = [
+                    (r.get("success_by_target_pct") or {}).get(t)
+                    for rows in runs_rows
+                    for r in rows
+                    if float(r["release"]) == rel_t
+                ]
+                cells.append(_fmt(*_stat(vals)))
+            lines.append(f"| {METHODS.get(m, m)} | " + " | ".join(cells) + " |")
+        lines.append("")
     # Cost table.
     lines += [
         "## Cost",

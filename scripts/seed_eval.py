@@ -63,6 +63,9 @@ HYPER_SOURCE = "fixed (M = 12, noise 1e-5, onset 5 mm; chosen after looking at s
 TUNING_GRID = dict(n_basis=(8, 12, 16), noise=(1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4))
 ONSET_GRID = (0.003, 0.005, 0.01)
 TUNED_KEYS = ("n_basis", "noise", "onset_threshold")
+#: Optional second tuning stage (--tau-grid): correlated (OU) observation noise.
+TAU_GRID: tuple[float, ...] = ()
+OU_NOISE_GRID = (1e-6, 3e-6, 1e-5, 3e-5, 1e-4)
 
 
 def tune_hyperparameters(folder: Path) -> str:
@@ -98,12 +101,20 @@ def tune_hyperparameters(folder: Path) -> str:
         how = f"{len(recs)} single-class demonstrations, 5-fold predictive likelihood"
     onset_params = {**BEST_CANDIDATES[0], **{k: on.best_params[k] for k in TUNED_KEYS}}
     start_params = {**PAPER, "n_basis": st.best_params["n_basis"], "noise": st.best_params["noise"]}
+    if TAU_GRID and len(data) >= 2:
+        # second stage: Ornstein-Uhlenbeck noise, (noise, tau) on the same data, M and the
+        # onset threshold kept from the first stage
+        grid = {"noise": OU_NOISE_GRID, "noise_time_constant": TAU_GRID}
+        onset_params = dict(tune_multi_task(demos, times, onset_params, grid).best_params)
+        start_params = dict(tune_multi_task(demos, times, start_params, grid).best_params)
+        how += "; then OU noise (noise, tau) with M and the threshold kept"
     BEST_CANDIDATES[:] = [onset_params, start_params]
     PAPER.update(start_params)
-    pick = lambda p, keys: {k: p[k] for k in keys}  # noqa: E731
+    pick = lambda p, keys: {k: p.get(k) for k in keys}  # noqa: E731
+    keys = (*TUNED_KEYS, "noise_time_constant")
     return (
-        f"chosen on {folder} ({how}): onset-aligned {pick(onset_params, TUNED_KEYS)}, "
-        f"from-start {pick(start_params, TUNED_KEYS[:2])}"
+        f"chosen on {folder} ({how}): onset-aligned {pick(onset_params, keys)}, "
+        f"from-start {pick(start_params, keys[:2] + keys[3:])}"
     )
 
 
@@ -242,7 +253,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
 
 
 def main(argv=None):
-    global INNER_FOLDS, HYPER_SOURCE
+    global INNER_FOLDS, HYPER_SOURCE, TAU_GRID
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -260,8 +271,12 @@ def main(argv=None):
     ap.add_argument("--hyper-from", type=Path,
                     help="choose M, noise and onset threshold on this folder of record*.txt "
                     "(e.g. ../shared/seed-data/traj1) instead of the fixed values")  # fmt: skip
+    ap.add_argument("--tau-grid", default="",
+                    help="with a multi-class --hyper-from: also tune OU noise over these "
+                    "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
     args = ap.parse_args(argv)
     INNER_FOLDS = args.inner_folds
+    TAU_GRID = tuple(float(x) for x in args.tau_grid.split(",") if x)
     if args.hyper_from is not None:
         HYPER_SOURCE = tune_hyperparameters(args.hyper_from)
         print(HYPER_SOURCE)

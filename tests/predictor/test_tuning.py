@@ -40,3 +40,19 @@ def test_tuning_validates_its_input():
     demos, times = _demos(rng, n=8)
     with pytest.raises(ValueError, match="grid must name"):
         tune_single_task(demos, times, {}, {}, n_folds=3)
+
+
+def test_multi_task_tuning_prefers_a_calibrated_noise():
+    from synthetic_reaches import dataset
+
+    from predictor.tuning import tune_multi_task
+
+    rng = np.random.default_rng(2)
+    demos, times = dataset(rng, n=6)
+    res = tune_multi_task(
+        demos, times, dict(n_basis=6, onset_threshold=0.005), dict(noise=(1e-5, 1.0)), n_folds=3
+    )
+    assert [p["noise"] for p, _ in res.scores] == [1e-5, 1.0]
+    # a 1 m noise makes every task equally likely (log score log 1/3); 1e-5 separates them
+    assert res.best_params["noise"] == 1e-5
+    assert res.scores[1][1] == pytest.approx(np.log(1 / 3), abs=0.05)

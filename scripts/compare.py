@@ -66,7 +66,9 @@ def load_rl(results: Path, env: str) -> dict[str, list[dict[str, Any]]]:
     """Load the evaluated runs per algo (``config``, ``rows`` and ``dir`` of every seed)."""
     out: dict[str, list[dict[str, Any]]] = {}
     base = results / env.split("/")[-1]
-    for algo in RL:
+    # <algo>/ holds the main budget; <algo>@<steps>/ a budget check of the same method.
+    extra = sorted(p.name for p in base.glob("*@*") if p.name.split("@")[0] in RL)
+    for algo in [*RL, *extra]:
         for run in sorted((base / algo).glob("seed*")):
             cfg, ev = run / "config.json", run / "eval.json"
             if cfg.is_file() and ev.is_file():
@@ -126,7 +128,28 @@ def build_table(
 
 def _order(names: Any) -> list[str]:
     names = list(names)
-    return [m for m in METHODS if m in names] + [m for m in names if m not in METHODS]
+    out = []
+    for m in METHODS:
+        out += [m] if m in names else []
+        out += sorted((n for n in names if n.startswith(m + "@")), key=_budget)
+    return out + [m for m in names if m not in out]
+
+
+def _budget(name: str) -> int:
+    return int(name.split("@")[1]) if "@" in name else 0
+
+
+def label(name: str) -> str:
+    """Display name of a method (``algo@steps``: the budget check of ``algo``)."""
+    if "@" in name:
+        algo, steps = name.split("@")
+        return f"{METHODS.get(algo, algo)}, {int(steps):,} steps"
+    return METHODS.get(name, name)
+
+
+def colour(name: str) -> str | None:
+    """Plot colour of a method."""
+    return COLOURS.get(name.split("@")[0])
 
 
 def markdown(
@@ -180,9 +203,7 @@ def markdown(
             seeds = str(len(rl[m])) if m in rl else "-"
             cells = [_fmt(*s[r], nd=nd) if r in s else "-" for r in releases]
             lines.append(
-                f"| {METHODS.get(m, m)} | {seeds} | {n_eps.get(m, '-')} | "
-                + " | ".join(cells)
-                + " |"
+                f"| {label(m)} | {seeds} | {n_eps.get(m, '-')} | " + " | ".join(cells) + " |"
             )
         lines.append("")
     # Success per target at the middle release: shows which targets a policy has learnt.
@@ -213,7 +234,7 @@ def markdown(
                     if float(r["release"]) == rel_t
                 ]
                 cells.append(_fmt(*_stat(vals)))
-            lines.append(f"| {METHODS.get(m, m)} | " + " | ".join(cells) + " |")
+            lines.append(f"| {label(m)} | " + " | ".join(cells) + " |")
         lines.append("")
     # Cost table.
     lines += [
@@ -240,7 +261,7 @@ def markdown(
         lat = _stat([np.median([x["latency_median_ms"] for x in r["rows"]]) for r in runs])
         seeds = ", ".join(str(r["config"]["seed"]) for r in runs)
         lines.append(
-            f"| {METHODS[algo]} | own interaction, seeds {seeds}"
+            f"| {label(algo)} | own interaction, seeds {seeds}"
             f" | {int(round(steps[0])):,} | {_fmt(wall[0], wall[1], wall[2], 0)} | "
             f"{_fmt(lat[0], lat[1], lat[2], 3)} |"
         )
@@ -253,7 +274,7 @@ def markdown(
     # Findings, computed from the numbers.
     if "promp" in stats and rl:
         lines += ["## Findings (computed)", ""]
-        learned = [a for a in rl if a != "sac_her"]
+        learned = [a for a in rl if not a.startswith("sac_her")]
         for rel in releases:
             pm = stats["promp"]["success_pct"].get(rel, (float("nan"),))[0]
             best = max(
@@ -274,8 +295,8 @@ def markdown(
             verdict = "ProMP ahead" if pm > bm else ("tie" if pm == bm else "RL ahead")
             lines.append(
                 f"- {rel:.0%} release: ProMP agent {pm:.1f} % vs the best RL method without the "
-                f"goal ({METHODS[best]}, mean over seeds) {bm:.1f} %: {verdict}. Best single "
-                f"RL run: {METHODS[top[1]]} seed {top[2]}, {top[0]:.1f} %."
+                f"goal ({label(best)}, mean over seeds) {bm:.1f} %: {verdict}. Best single "
+                f"RL run: {label(top[1])} seed {top[2]}, {top[0]:.1f} %."
             )
         lines.append("")
     lines += [
@@ -312,10 +333,11 @@ def figures(
             x = np.array(sorted(s))
             y = np.array([s[r][0] for r in x])
             e = np.array([s[r][1] for r in x])
-            style = "-" if m in RL or m == "promp" else ":"
-            ax.plot(x, y, style, marker="o", ms=3, color=COLOURS.get(m), label=METHODS.get(m, m))
-            if m in RL and np.any(e > 0):
-                ax.fill_between(x, y - e, y + e, color=COLOURS.get(m), alpha=0.15)
+            is_rl = m.split("@")[0] in RL
+            style = ("--" if "@" in m else "-") if is_rl or m == "promp" else ":"
+            ax.plot(x, y, style, marker="o", ms=3, color=colour(m), label=label(m))
+            if is_rl and np.any(e > 0):
+                ax.fill_between(x, y - e, y + e, color=colour(m), alpha=0.15)
         ax.set_xlabel("release fraction of the movement")
         ax.set_ylabel(ylabel)
         if key == "goal_err_median_mm":
@@ -335,8 +357,8 @@ def figures(
             row = [x for x in r["rows"] if float(x["release"]) == rel]
             if row:
                 ax.scatter(
-                    r["config"]["env_steps"], row[0]["success_pct"], color=COLOURS[algo],
-                    label=METHODS[algo] if r is runs[0] else None,
+                    r["config"]["env_steps"], row[0]["success_pct"], color=colour(algo),
+                    label=label(algo) if r is runs[0] else None,
                 )  # fmt: skip
     pr = [x for x in promp_rows if x["agent"] == "promp" and float(x["release"]) == rel]
     if pr and promp_cost.get("demo_env_steps"):

@@ -241,6 +241,12 @@ def test_compare_writes_tables_and_figures(tmp_path):
             json.dumps({"seed": seed, "env_steps": 1000, "train_wall_s": 2.0})
         )
         (run / "eval.json").write_text(json.dumps(_fake_rows("ppo", succ)))
+    extra = res / "Heights-v0" / "ppo@5000" / "seed0"
+    extra.mkdir(parents=True)
+    (extra / "config.json").write_text(
+        json.dumps({"seed": 0, "env_steps": 5000, "train_wall_s": 9})
+    )
+    (extra / "eval.json").write_text(json.dumps(_fake_rows("ppo", 70.0)))
     pr = res / "Heights-v0" / "promp"
     pr.mkdir(parents=True)
     (pr / "eval.json").write_text(json.dumps(_fake_rows("promp", 90.0) + _fake_rows("hold", 0.0)))
@@ -255,6 +261,7 @@ def test_compare_writes_tables_and_figures(tmp_path):
     assert "| PPO + history | 2 | 6 | 50.0 ± 14.1 |" in text
     assert "| ProMP agent | - | 6 | 90.0 |" in text
     assert "ProMP ahead" in text
+    assert "| PPO + history, 5,000 steps | 1 | 6 | 70.0 |" in text
     for name in ("rl_success.png", "rl_goal_error.png", "rl_cost.png"):
         assert (tmp_path / "assets" / name).stat().st_size > 1000
 

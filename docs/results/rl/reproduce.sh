@@ -1,6 +1,6 @@
 #!/bin/bash
 # Regenerates every committed issue-6 result on icub_collab_env/Heights-v0, one process at a
-# time (about 75 minutes on the 2-core development machine). The tables and figures alone are
+# time (about 90 minutes on the 2-core development machine). The tables and figures alone are
 # regenerated from the committed JSONs in seconds by `python scripts/compare.py`.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -28,5 +28,9 @@ for s in 0 1 2; do
         --out $R/$1/seed$s --eval-episodes 30 --no-progress
   done
 done
+
+# Budget check: SAC + history at 1e5 steps (seed 0).
+$PY scripts/train_rl.py --algo sac --env $ENV --timesteps 100000 --seed 0 \
+    --out "$R/sac@100000/seed0" --eval-episodes 30 --no-progress
 
 $PY scripts/compare.py

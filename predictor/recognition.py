@@ -1055,15 +1055,23 @@ class IntentionModel:
         pm = self.promps_[task]
         dur = est.duration_mean
         z_obs = np.minimum(phases_from_times(tt, dur, est.onset), 1.0)
-        if self.noise_time_constant is None:
-            post = pm.condition(z_obs, yy, dims=obs_dims, noise=self._noise(task))
+        noise = self._noise(task)
+        p = pm.basis.n_basis * pm.n_dims_
+        fast = (
+            pm._quat_idx(pm.n_dims_) is None and yy.size > p and bool(np.all(noise[obs_dims] > 0))
+        )
+        if self.noise_time_constant is None and not fast:
+            post = pm.condition(z_obs, yy, dims=obs_dims, noise=noise)
         else:
-            # same block update, on the whitened rows of the correlated-noise model
-            phi_w, y_w, _ = self._whiten(tt, pm.design(np.minimum(z_obs, 1.0)), yy)
+            # information-form block update (what ProMP.condition does for these blocks,
+            # without its validation and the Cholesky factor of the posterior); with OU
+            # noise, on the whitened rows of the correlated-noise model
+            phi_w, y_w = pm.design(z_obs), yy
+            if self.noise_time_constant is not None:
+                phi_w, y_w, _ = self._whiten(tt, phi_w, yy)
             m = phi_w.shape[1]
             p = m * pm.n_dims_
             a, b = np.zeros((p, p)), np.zeros(p)
-            noise = self._noise(task)
             g, h = phi_w.T @ phi_w, phi_w.T @ y_w
             for j, k in enumerate(obs_dims):
                 sl = slice(k * m, (k + 1) * m)
@@ -1071,16 +1079,16 @@ class IntentionModel:
                 b[sl] = h[:, j] / noise[k]
             mu, cov = posterior_from_stats(pm.weight_mean_, pm.weight_chol_, a, b)
             post = copy.copy(pm)
-            post.weight_mean_, post.weight_cov_ = mu, cov
+            post.weight_mean_, post.weight_cov_ = mu, 0.5 * (cov + cov.T)
         dwell = self.end_dwell_ratio_.get(task, 0.0) * dur if self.arrival_threshold else 0.0
         t_end = max(est.onset + dur + dwell, tt[-1])
         times = np.linspace(tt[-1], t_end, n_points)
         z = np.minimum(phases_from_times(times, dur, est.onset), 1.0)
+        # the trajectory and the goal (phase 1) in one evaluation
+        z = np.append(z, 1.0)
         mean = post.mean_trajectory(z)
         cov = post.cov_trajectory(z)
-        goal_m = post.mean_trajectory([1.0])[0]
-        goal_c = post.cov_trajectory([1.0])[0]
-        return times, mean, cov, t_end, goal_m, goal_c
+        return times, mean[:-1], cov[:-1], t_end, mean[-1], cov[-1]
 
     def _unshift(self, mean, goal, y, obs_dims):
         """Add the start point back to the relative dimensions of a prediction."""

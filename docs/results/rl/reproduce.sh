@@ -29,8 +29,10 @@ for s in 0 1 2; do
   done
 done
 
-# Budget check: SAC + history at 1e5 steps (seed 0).
-$PY scripts/train_rl.py --algo sac --env $ENV --timesteps 100000 --seed 0 \
-    --out "$R/sac@100000/seed0" --eval-episodes 30 --no-progress
+# Budget check: SAC + history at 1e5 steps (seeds 0 and 1).
+for s in 0 1; do
+  $PY scripts/train_rl.py --algo sac --env $ENV --timesteps 100000 --seed $s \
+      --out "$R/sac@100000/seed$s" --eval-episodes 30 --no-progress
+done
 
 $PY scripts/compare.py

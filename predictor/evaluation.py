@@ -513,7 +513,8 @@ def make_agent(
     agent_kwargs : dict, optional
         Keyword arguments of the agent's class.
     rl_path : str, optional
-        Model file for ``rl`` (stable-baselines3 ``.zip``).
+        For ``rl``: a run folder saved by ``scripts/train_rl.py`` or its ``model.zip``
+        (loaded with :func:`icub_collab_env.rl.load_policy`).
     rl_algo : str
         SB3 algorithm class name for ``rl``.
 
@@ -560,8 +561,15 @@ def make_agent(
         return NearestAgent(targets, **kw)
     if name == "rl":
         if rl_path is None:
-            raise ValueError("agent 'rl' needs --model PATH of a stable-baselines3 .zip")
-        return load_sb3(rl_path, rl_algo)
+            raise ValueError(
+                "agent 'rl' needs --model PATH: a run folder of scripts/train_rl.py "
+                "or its model.zip"
+            )
+        # The policy was trained on wrapped (history) and normalised observations: the loader
+        # rebuilds both from the raw observations that the loop passes to ``predict``.
+        from icub_collab_env.rl import load_policy
+
+        return load_policy(rl_path, rl_algo)
     raise ValueError(f"unknown agent {name!r}; expected one of {AGENTS}")
 
 

@@ -172,7 +172,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
         help="env id(s) or task names, comma separated",
     )
     ap.add_argument("--agent", default="all", help=f"comma separated, from {AGENTS} or 'all'")
-    ap.add_argument("--model", help="ProMP model (.npz) for promp; SB3 .zip for rl")
+    ap.add_argument(
+        "--model",
+        help="ProMP model (.npz) for promp; for rl a train_rl.py run folder or its model.zip",
+    )
     ap.add_argument("--algo", default="PPO", help="SB3 algorithm class for --agent rl")
     ap.add_argument("--episodes", type=int, default=30, help="episodes per agent and release")
     ap.add_argument("--release", default="0.2,0.3,0.4,0.5,0.6", help="release fractions")

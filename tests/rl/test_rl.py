@@ -266,11 +266,9 @@ def test_compare_writes_tables_and_figures(tmp_path):
         assert (tmp_path / "assets" / name).stat().st_size > 1000
 
 
-def test_evaluate_script_hook(tmp_path, monkeypatch):
-    """scripts/evaluate.py --agent rl runs a saved run once make_agent uses load_policy."""
+def test_evaluate_script_hook(tmp_path):
+    """scripts/evaluate.py --agent rl evaluates a saved run exactly as evaluate_run does."""
     import evaluate as evaluate_script
-
-    import predictor.evaluation as ev
 
     hp, _ = _small_hyperparams("ppo", tmp_path)
     out = tmp_path / "run"
@@ -278,7 +276,6 @@ def test_evaluate_script_hook(tmp_path, monkeypatch):
         ["--algo", "ppo", "--timesteps", "256", "--seed", "0", "--hyperparams", str(hp),
          "--out", str(out), "--no-progress", "--no-tensorboard"]
     )  # fmt: skip
-    monkeypatch.setattr(ev, "load_sb3", load_policy)  # the change asked of the lead
     rows = evaluate_script.main(
         ["--agent", "rl", "--model", str(out), "--algo", "PPO", "--episodes", "2",
          "--release", "0.4", "--no-progress", "--json", str(tmp_path / "ev.json")]

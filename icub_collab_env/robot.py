@@ -27,15 +27,25 @@ VELOCITY_LIMITS = np.array([3.0, 3.0, 3.0, 3.0, 4.0, 4.0, 4.0])
 def quat_error(q_ref: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation vector (rad, world frame) that takes orientation ``q`` to ``q_ref``.
 
+    The error is ``log(q_ref * conj(q))``, a world-frame (spatial) error: a world angular
+    velocity ``omega = k * quat_error(q_ref, q)`` drives ``q`` to ``q_ref``. The product is
+    put on the hemisphere with a non-negative scalar part, so the rotation takes the shortest
+    way round (angle in [0, pi]). Computed with MuJoCo's ``mju_mulQuat`` and ``mju_quat2Vel``.
+
+    ``predictor.quaternion.quat_error_world`` (the agent's error) is the same function in
+    NumPy; it is not imported here because the env does not depend on the ``predictor``
+    package, and the two agree to rounding (``tests/agent/test_agent.py``).
+
     Parameters
     ----------
     q_ref, q : numpy.ndarray, shape (4,)
-        Unit quaternions (w, x, y, z).
+        Unit quaternions (w, x, y, z), scalar first as in MuJoCo, of the body frame in the
+        world (root) frame.
 
     Returns
     -------
     numpy.ndarray, shape (3,)
-        ``log(q_ref * conj(q))`` as a rotation vector.
+        ``log(q_ref * conj(q))`` as a rotation vector: axis times angle (rad), world frame.
     """
     conj = np.array([q[0], -q[1], -q[2], -q[3]])
     err = np.empty(4)

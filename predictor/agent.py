@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .online import UNDECIDED, IntentionPredictor
+from .quaternion import quat_error_world
 from .recognition import IntentionModel, Prediction
 
 __all__ = [
@@ -125,43 +126,6 @@ class ObsLayout:
 def _normalise(q: NDArray[np.float64]) -> NDArray[np.float64]:
     n = np.linalg.norm(q, axis=-1, keepdims=True)
     return q / np.maximum(n, 1e-12)
-
-
-def _quat_mul(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
-
-
-def quat_error_world(q_des: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation vector (world frame) that turns ``q`` into ``q_des``.
-
-    Parameters
-    ----------
-    q_des, q : numpy.ndarray, shape (4,)
-        Unit quaternions (w, x, y, z).
-
-    Returns
-    -------
-    numpy.ndarray, shape (3,)
-        Axis times angle (rad) of ``q_des q^-1``, shortest way round.
-    """
-    conj = np.array([q[0], -q[1], -q[2], -q[3]])
-    e = _quat_mul(q_des, conj)
-    if e[0] < 0:
-        e = -e
-    s = float(np.linalg.norm(e[1:]))
-    if s < 1e-12:
-        return np.zeros(3)
-    angle = 2.0 * np.arctan2(s, e[0])
-    return e[1:] / s * angle
 
 
 def saturate(cmd: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -7,8 +7,12 @@ import numpy as np
 import pytest
 
 import icub_collab_env  # noqa: F401
+from icub_collab_env.robot import quat_error
+from predictor import agent as agent_module
+from predictor import references
 from predictor.agent import ObsLayout, ProMPAgent, saturate, track_path
 from predictor.evaluation import run_episode
+from predictor.quaternion import quat_error_world
 
 from .conftest import FLT, HEIGHTS
 
@@ -48,6 +52,43 @@ def test_layout_rejects_wrong_shapes():
     obs[3] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         lay.check(obs)
+
+
+def _random_unit_quats(rng, n):
+    q = rng.normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def test_quat_error_agrees_with_env():
+    """The agent's quaternion error and the env's (MuJoCo) one are the same function."""
+    # The agent and the reference agents use the one implementation of predictor.quaternion.
+    assert agent_module.quat_error_world is quat_error_world
+    assert references.quat_error_world is quat_error_world
+    rng = np.random.default_rng(0)
+    q_des, q = _random_unit_quats(rng, 500), _random_unit_quats(rng, 500)
+    # small rotations, the -q hemisphere and identical orientations as well
+    near = q_des + 1e-6 * rng.normal(size=q_des.shape)
+    near /= np.linalg.norm(near, axis=1, keepdims=True)
+    for other in (q, near, -q, q_des):
+        for a, b in zip(q_des, other, strict=True):
+            np.testing.assert_allclose(quat_error_world(a, b), quat_error(a, b), atol=1e-12)
+    # world-frame convention: rotating q by exp(err) in the world frame gives q_des
+    a, b = q_des[0], q[0]
+    err = quat_error_world(a, b)
+    angle = np.linalg.norm(err)
+    assert 0 <= angle <= np.pi
+    dq = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * err / angle])
+    w1, x1, y1, z1 = dq
+    w2, x2, y2, z2 = b
+    turned = np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
+    assert abs(abs(turned @ a) - 1) < 1e-12
 
 
 def test_saturate_keeps_direction():

@@ -109,6 +109,37 @@ class RBFBasis:
         psi /= psi.sum(axis=-1, keepdims=True)
         return psi
 
+    def transposed(self, z: ArrayLike) -> NDArray[np.float64]:
+        """Evaluate the normalised basis with the functions first, ``phi(z)^T``.
+
+        Same values as ``np.swapaxes(self(z), -1, -2)`` (to rounding), computed in the
+        (..., M, n) layout: the normalisation sums over a leading axis of contiguous rows,
+        which is about twice as fast as over a short last axis, and ``phi^T phi`` and
+        ``phi^T y`` of a block are then plain products of C-contiguous arrays.
+
+        Parameters
+        ----------
+        z : array-like, shape (n,) or (..., n)
+            Phases.
+
+        Returns
+        -------
+        phit : ndarray, shape (..., n_basis, n)
+            Each column sums to one.
+        """
+        z = np.asarray(z, dtype=float)
+        c = self.centers
+        a = 0.5 / self.h
+        if z.size and not (a < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0):
+            return np.swapaxes(self(z), -1, -2)
+        # the same operations as __call__ (no max subtraction needed, see there)
+        psi = np.subtract(z[..., None, :], c[:, None])
+        np.multiply(psi, psi, out=psi)
+        psi *= -a
+        np.exp(psi, out=psi)
+        psi /= psi.sum(axis=-2, keepdims=True)
+        return psi
+
 
 def block_design(phi: ArrayLike, n_dims: int) -> NDArray[np.float64]:
     """Block-diagonal design matrix over dimensions.

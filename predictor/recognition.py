@@ -764,25 +764,30 @@ class IntentionModel:
         # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
         pre = int(np.searchsorted(tt, on, side="right"))
         phi0 = basis(np.zeros(1))[0]  # (M,)
-        gram = np.broadcast_to(pre * np.outer(phi0, phi0), (grid.size, phi0.size, phi0.size))
-        cross = np.broadcast_to(
-            np.outer(phi0, yy[:pre].sum(axis=0)), (grid.size, phi0.size, yy.shape[1])
-        )
-        if pre < tt.size:
-            # phases beyond 1 only occur for candidates shorter than the elapsed movement,
-            # which are excluded (BlockStats.allowed); clipping keeps the basis cheap there
-            gram, cross = gram.copy(), cross.copy()
-            dt_on, y_on = tt[pre:] - on, yy[pre:]
-            # a few candidates at a time, so that the (chunk, n', M) basis stays in cache
-            step = max(1, 32768 // (dt_on.size * phi0.size) + 1)
-            for a in range(0, grid.size, step):
-                z = np.minimum(dt_on[None, :] / grid[a : a + step, None], 1.0)  # (j, n')
-                phi = basis(z)  # (j, n', M)
-                phit = np.swapaxes(phi, 1, 2)
-                gram[a : a + step] += phit @ phi
-                cross[a : a + step] += phit @ y_on
-        else:
-            gram, cross = gram.copy(), cross.copy()
+        m, n_cand = phi0.size, grid.size
+        gram0 = pre * np.outer(phi0, phi0)
+        cross0 = np.outer(phi0, yy[:pre].sum(axis=0))
+        if pre >= tt.size:
+            return (
+                np.broadcast_to(gram0, (n_cand, m, m)).copy(),
+                np.broadcast_to(cross0, (n_cand, m, yy.shape[1])).copy(),
+            )
+        gram = np.empty((n_cand, m, m))
+        cross = np.empty((n_cand, m, yy.shape[1]))
+        # phases beyond 1 only occur for candidates shorter than the elapsed movement,
+        # which are excluded (BlockStats.allowed); clipping keeps the basis cheap there
+        dt_on, y_on = tt[pre:] - on, yy[pre:]
+        # candidates in chunks of about 1 MB of basis values (the (J, M, n') layout of
+        # RBFBasis.transposed makes both products C-contiguous)
+        step = max(1, (1 << 17) // (dt_on.size * m))
+        for a in range(0, n_cand, step):
+            b = min(a + step, n_cand)
+            z = np.minimum(dt_on[None, :] / grid[a:b, None], 1.0)  # (j, n')
+            phit = basis.transposed(z)  # (j, M, n')
+            np.matmul(phit, np.swapaxes(phit, 1, 2), out=gram[a:b])
+            np.matmul(phit, y_on, out=cross[a:b])
+        gram += gram0
+        cross += cross0
         return gram, cross
 
     def _ar_coefficients(self, tt: NDArray[np.float64]) -> tuple[NDArray, NDArray]:

@@ -71,8 +71,11 @@ class ObsLayout:
     palm_quat     31-34   palm quaternion w x y z (``sorting`` only)
     ============  ======  ===========================================
 
-    ``tests/agent/test_agent.py`` checks these indices against the env's internal state, so a
-    change of the env's layout fails a test instead of silently feeding the wrong numbers.
+    These defaults are the fallback for plain arrays; with an env at hand, build the layout
+    from the env's own named slices with :meth:`from_env` (the agents built by
+    :func:`predictor.evaluation.make_agent` and the evaluation loop do). ``tests/agent`` checks
+    the defaults against the env's internal state and against ``from_env``, so a change of the
+    env's layout fails a test instead of silently feeding the wrong numbers.
 
     Parameters
     ----------
@@ -94,6 +97,57 @@ class ObsLayout:
     palm_quat: slice = field(default_factory=lambda: slice(31, 35))
     size: int = 31
     size_with_quat: int = 35
+
+    @classmethod
+    def from_env(cls, env: Any) -> ObsLayout:
+        """Layout read from an env's ``obs_slices`` (``icub_collab_env`` v0).
+
+        Parameters
+        ----------
+        env : gymnasium.Env
+            The env, wrapped or not (its ``unwrapped`` env must have ``obs_slices``, a mapping
+            of field name to slice of the observation vector). Wrappers must pass the
+            observation through unchanged.
+
+        Returns
+        -------
+        ObsLayout
+            ``palm_pos``, ``palm_vel``, ``wrench``, ``contact``, ``time`` and the sizes from the
+            env; ``palm_quat`` too when the env observes it (``sorting``), otherwise the four
+            elements after the observation, as in the defaults.
+
+        Raises
+        ------
+        TypeError
+            If the env has no ``obs_slices``.
+        ValueError
+            If a wrapper changed the observation's shape.
+        """
+        u = getattr(env, "unwrapped", env)
+        slices = getattr(u, "obs_slices", None)
+        if slices is None:
+            raise TypeError(
+                f"{type(u).__name__} has no obs_slices; use ObsLayout() for the v0 defaults"
+            )
+        size = max(sl.stop for name, sl in slices.items() if name != "palm_quat")
+        quat = slices.get("palm_quat", slice(size, size + 4))
+        space = getattr(env, "observation_space", None)
+        n_obs = quat.stop if "palm_quat" in slices else size
+        if space is not None and tuple(space.shape) != (n_obs,):
+            raise ValueError(
+                f"the env's observation has shape {space.shape}, but obs_slices describes "
+                f"({n_obs},): a wrapper changed the observation"
+            )
+        return cls(
+            palm_pos=slices["palm_pos"],
+            palm_vel=slices["palm_vel"],
+            wrench=slices["wrench"],
+            contact=slices["contact"].start,
+            time=slices["time"].start,
+            palm_quat=quat,
+            size=size,
+            size_with_quat=quat.stop,
+        )
 
     def check(self, obs: NDArray[np.float64]) -> bool:
         """Validate an observation's shape and say whether it carries the palm quaternion.

@@ -201,7 +201,7 @@ def run_episode(
         )
     from .agent import ObsLayout
 
-    lay = ObsLayout()
+    lay = ObsLayout.from_env(env)
     obs, info = env.reset(seed=seed, options=options)
     if callable(getattr(agent, "reset", None)):
         agent.reset()
@@ -507,7 +507,9 @@ def make_agent(
         Agent name (``promp_true_duration``: the ProMP agent told the true duration, a
         ceiling that reads ``info``).
     env : gymnasium.Env
-        The env (its ``max_hand_speed`` and, for ``nearest``, its scene layout are used).
+        The env (its ``max_hand_speed``, its observation layout, read with
+        :meth:`~predictor.agent.ObsLayout.from_env`, and, for ``nearest``, its scene layout
+        are used).
     model : IntentionModel, optional
         Needed by ``promp``.
     agent_kwargs : dict, optional
@@ -528,7 +530,7 @@ def make_agent(
     ValueError
         For an unknown name or a missing model.
     """
-    from .agent import ProMPAgent
+    from .agent import ObsLayout, ProMPAgent
     from .references import (
         ExtrapolateAgent,
         HoldAgent,
@@ -541,6 +543,8 @@ def make_agent(
     u = env.unwrapped
     if name != "rl":
         kw.setdefault("max_hand_speed", float(u.max_hand_speed))
+        # the observation indices from the env itself (ObsLayout's defaults are the fallback)
+        kw.setdefault("layout", ObsLayout.from_env(env))
     if name in ("promp", "promp_true_duration"):
         if model is None:
             raise ValueError(f"agent {name!r} needs a fitted model (--model MODEL)")

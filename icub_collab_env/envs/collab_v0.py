@@ -37,6 +37,46 @@ TORQUE_MAX = 20.0  # N m
 JOINT_SLACK = 0.1  # rad beyond the (soft) joint limits
 TIME_MAX = 60.0  # s; the observed time saturates there
 
+#: Blocks of the observation vector, in the order ``ICubCollabEnv._get_obs`` concatenates them:
+#: (name, length). ``palm_quat`` is present only for tasks with an orientation (``sorting``).
+OBS_BLOCKS: tuple[tuple[str, int], ...] = (
+    ("qpos", 7),
+    ("qvel", 7),
+    ("palm_pos", 3),
+    ("palm_vel", 3),
+    ("wrench", 6),
+    ("contact", 1),
+    ("time", 1),
+    ("palm_rel_start", 3),
+    ("palm_quat", 4),
+)
+
+
+def observation_slices(use_orientation: bool) -> dict[str, slice]:
+    """Named slices of the v0 observation (the rows of the Observation Space table).
+
+    Parameters
+    ----------
+    use_orientation : bool
+        Whether the observation ends with the palm quaternion (``sorting``).
+
+    Returns
+    -------
+    dict of str to slice
+        ``qpos``, ``qvel``, ``palm_pos``, ``palm_vel``, ``wrench`` (and its halves ``force``
+        and ``torque``), ``contact``, ``time``, ``palm_rel_start`` and, with the orientation,
+        ``palm_quat``; ``contact`` and ``time`` are slices of length 1.
+    """
+    out, start = {}, 0
+    for name, n in OBS_BLOCKS:
+        if name == "palm_quat" and not use_orientation:
+            continue
+        out[name] = slice(start, start + n)
+        start += n
+    w = out["wrench"].start
+    out["force"], out["torque"] = slice(w, w + 3), slice(w + 3, w + 6)
+    return out
+
 
 @functools.cache
 def _start_qpos(task: str) -> tuple[float, ...]:
@@ -106,6 +146,12 @@ class ICubCollabEnv(gym.Env):
     | 27 | time since the start (saturates at 60 s) | 0 | 60 | | s |
     | 28-30 | palm position relative to the start sphere | -1 | 1 | site `start_sphere` | m |
     | 31-34 | palm quaternion w x y z (`sorting` only) | -1 | 1 | `l_hand_dh_frame` | |
+
+    `obs_slices` (on the unwrapped env, a `dict[str, slice]`) names the rows: `qpos` (0-6),
+    `qvel` (7-13), `palm_pos` (14-16), `palm_vel` (17-19), `wrench` (20-25, with its halves
+    `force` 20-22 and `torque` 23-25), `contact` (26), `time` (27), `palm_rel_start` (28-30)
+    and, for `sorting` only, `palm_quat` (31-34). Read it instead of hard-coding indices, e.g.
+    `obs[env.unwrapped.obs_slices["palm_pos"]]`; `contact` and `time` are slices of length 1.
 
     Excluded: the intended target, the person's plan and the release time (the agent must infer
     the target from the guided part of the movement). The wrist wrench is what a sensor between
@@ -310,6 +356,10 @@ class ICubCollabEnv(gym.Env):
             high = np.concatenate([high, np.ones(4)])
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._obs_low, self._obs_high = low, high
+        #: Named slices of the observation (see the Observation Space section).
+        self.obs_slices: dict[str, slice] = observation_slices(self._use_ori)
+        if max(sl.stop for sl in self.obs_slices.values()) != low.size:
+            raise RuntimeError("observation_slices disagrees with the observation bounds")
 
         self._renderer = None
         self._viewer = None
@@ -526,6 +576,7 @@ class ICubCollabEnv(gym.Env):
         arm = self.arm
         lin, _ = arm.palm_velocity()
         t = float(self.data.time)
+        # Blocks in the order and with the lengths of OBS_BLOCKS (self.obs_slices).
         parts = [
             arm.qpos,
             arm.qvel,

@@ -44,6 +44,32 @@ def test_obs_layout_matches_env_state(env_id):
     env.close()
 
 
+@pytest.mark.parametrize("env_id", [HEIGHTS, FLT, SORTING])
+def test_obs_layout_from_env(env_id):
+    """The layout read from the env's obs_slices (through gym.make's wrappers) is the default."""
+    env = gym.make(env_id)
+    lay = ObsLayout.from_env(env)
+    assert lay == ObsLayout()
+    assert ObsLayout.from_env(env.unwrapped) == lay
+    from predictor.evaluation import make_agent
+
+    assert make_agent("hold", env).layout == lay
+    assert make_agent("oracle", env).layout == lay
+    # a wrapper that changes the observation is refused, an env without obs_slices too
+    flat = gym.wrappers.FlattenObservation(
+        gym.wrappers.TransformObservation(
+            env,
+            lambda o: o[:10],
+            gym.spaces.Box(-np.inf, np.inf, (10,), np.float64),
+        )
+    )
+    with pytest.raises(ValueError, match="wrapper"):
+        ObsLayout.from_env(flat)
+    with pytest.raises(TypeError, match="obs_slices"):
+        ObsLayout.from_env(gym.make("CartPole-v1"))
+    env.close()
+
+
 def test_layout_rejects_wrong_shapes():
     lay = ObsLayout()
     with pytest.raises(ValueError, match="shape"):

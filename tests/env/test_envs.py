@@ -330,6 +330,48 @@ def test_observation_table_matches_layout():
         assert n == (35 if env.task_spec.use_orientation else 31)
 
 
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_obs_slices_match_assembled_observation(env_id):
+    """``obs_slices`` names what ``_get_obs`` puts in the observation, for every id."""
+    env = make(env_id)
+    u = env.unwrapped
+    sl = u.obs_slices
+    n = env.observation_space.shape[0]
+    has_quat = u.task_spec.use_orientation
+    assert ("palm_quat" in sl) == has_quat
+    # the blocks tile the observation: contiguous, in order, no gap, nothing left over
+    blocks = sorted(
+        (s for k, s in sl.items() if k not in ("force", "torque")), key=lambda s: s.start
+    )
+    assert blocks[0].start == 0 and blocks[-1].stop == n
+    assert all(a.stop == b.start for a, b in zip(blocks, blocks[1:], strict=False))
+    assert (sl["force"].start, sl["torque"].stop) == (sl["wrench"].start, sl["wrench"].stop)
+    lo, hi = u.observation_space.low, u.observation_space.high
+    np.testing.assert_array_equal(lo[sl["qpos"]], u.arm.lower - 0.1)
+    np.testing.assert_array_equal(hi[sl["time"]], [60.0])
+    obs, _ = env.reset(seed=4, options={"release_fraction": 0.3})
+    zero = np.zeros(env.action_space.shape, np.float32)
+    for _ in range(80):
+        t = u.data.time
+        np.testing.assert_array_equal(obs[sl["qpos"]], u.arm.qpos)
+        np.testing.assert_array_equal(obs[sl["qvel"]], u.arm.qvel)
+        np.testing.assert_array_equal(obs[sl["palm_pos"]], u.arm.palm_pos)
+        np.testing.assert_array_equal(obs[sl["palm_vel"]], u.arm.palm_velocity()[0])
+        wrench = np.clip(u.arm.wrench(), -200, 200)
+        np.testing.assert_array_equal(
+            obs[sl["wrench"]], np.clip(wrench, lo[sl["wrench"]], hi[sl["wrench"]])
+        )
+        np.testing.assert_array_equal(obs[sl["force"]], obs[sl["wrench"]][:3])
+        assert obs[sl["contact"]].tolist() == [1.0 if u.human.holding(t) else 0.0]
+        assert obs[sl["time"]].tolist() == [t]
+        rel = u.arm.palm_pos - np.asarray(u.task_spec.start_sphere)
+        np.testing.assert_array_equal(obs[sl["palm_rel_start"]], np.clip(rel, -1, 1))
+        if has_quat:
+            np.testing.assert_array_equal(obs[sl["palm_quat"]], u.arm.palm_quat)
+        obs, *_ = env.step(zero)
+    env.close()
+
+
 def test_works_with_render_collection():
     from gymnasium.wrappers import RenderCollection
 

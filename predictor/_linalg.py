@@ -16,10 +16,56 @@ without ever forming the ``n x n`` matrix or an explicit inverse.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from numpy.typing import NDArray
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+
+try:  # the gufunc behind np.linalg.cholesky, which accepts an output array
+    from numpy.linalg import _umath_linalg as _ul
+
+    _CHOLESKY_LO = _ul.cholesky_lo
+except (ImportError, AttributeError):  # pragma: no cover - other numpy layouts
+    _CHOLESKY_LO = None
+
+_WORKSPACE = threading.local()
+
+
+def workspace(name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """Uninitialised float array reused between calls of the same thread.
+
+    Hot paths that allocate the same large temporaries at every call (a few hundred kB)
+    otherwise pay for fresh zero-filled pages each time (glibc returns them to the system
+    with ``mmap``/``trim``), which costs more than the arithmetic on them. The buffer of
+    ``name`` is grown as needed and a view of the requested shape returned; a caller must
+    not keep it across calls that use the same name.
+    """
+    bufs = _WORKSPACE.__dict__.setdefault("bufs", {})
+    size = int(np.prod(shape))
+    buf = bufs.get(name)
+    if buf is None or buf.size < size:
+        buf = bufs[name] = np.empty(max(size, 1))
+    return buf[:size].reshape(shape)
+
+
+def _raise_not_pd(err, flag):
+    raise np.linalg.LinAlgError("Matrix is not positive definite")
+
+
+def cholesky(a: NDArray[np.float64], out: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """Lower Cholesky factors of a stack of float64 matrices, optionally into ``out``.
+
+    Same results and errors as ``np.linalg.cholesky`` (the same LAPACK call); ``out`` lets hot
+    paths reuse a :func:`workspace` buffer.
+    """
+    if _CHOLESKY_LO is None or out is None:
+        return np.linalg.cholesky(a)
+    with np.errstate(
+        call=_raise_not_pd, invalid="call", over="ignore", divide="ignore", under="ignore"
+    ):
+        return _CHOLESKY_LO(a, out=out, signature="d->d")
 
 
 def _tri_solve(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -109,7 +109,9 @@ class RBFBasis:
         psi /= psi.sum(axis=-1, keepdims=True)
         return psi
 
-    def transposed(self, z: ArrayLike) -> NDArray[np.float64]:
+    def transposed(
+        self, z: ArrayLike, out: NDArray[np.float64] | None = None
+    ) -> NDArray[np.float64]:
         """Evaluate the normalised basis with the functions first, ``phi(z)^T``.
 
         Same values as ``np.swapaxes(self(z), -1, -2)`` (to rounding), computed in the
@@ -121,6 +123,8 @@ class RBFBasis:
         ----------
         z : array-like, shape (n,) or (..., n)
             Phases.
+        out : ndarray, shape (..., n_basis, n), optional
+            Array to write the result to.
 
         Returns
         -------
@@ -131,9 +135,13 @@ class RBFBasis:
         c = self.centers
         a = 0.5 / self.h
         if z.size and not (a < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0):
-            return np.swapaxes(self(z), -1, -2)
+            phit = np.swapaxes(self(z), -1, -2)
+            if out is None:
+                return phit
+            out[...] = phit
+            return out
         # the same operations as __call__ (no max subtraction needed, see there)
-        psi = np.subtract(z[..., None, :], c[:, None])
+        psi = np.subtract(z[..., None, :], c[:, None], out=out)
         np.multiply(psi, psi, out=psi)
         psi *= -a
         np.exp(psi, out=psi)

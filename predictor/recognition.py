@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._linalg import posterior_from_stats
+from ._linalg import cholesky, posterior_from_stats, workspace
 from .duration import (
     DurationEstimate,
     LogNormalPrior,
@@ -340,43 +340,39 @@ def stacked_log_marginal(
     n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
     d = noise.shape[1]
     p = m * d
-    mus = mu.reshape(n_tasks, d, m)
+    mus = mu.reshape(n_tasks * d, m)
     inv_sd = 1.0 / np.sqrt(noise)  # (K, d)
-    gmu = np.einsum("jab,kdb->kjda", gram, mus)  # G mu_kd, (K, J, d, M)
+    # G mu_kd for every candidate (G symmetric): one stacked product, (J, K*d, M)
+    gmu = np.matmul(mus, gram).reshape(n_cand, n_tasks, d, m)
     crs = np.swapaxes(cross, 1, 2)  # (J, d, M)
-    g = (crs[None] - gmu) * inv_sd[:, None, :, None]  # S^-1 Phi^T R^-1 e, (K, J, d, M)
+    mus = mus.reshape(n_tasks, d, m)
+    # r^T R^-1 r with r = y - Phi mu, per task and candidate
     r_r = (
         (sumsq[None, None] - 2.0 * np.einsum("jda,kda->kjd", crs, mus)
-         + np.einsum("kjda,kda->kjd", gmu, mus)) / noise[:, None]
+         + np.einsum("jkda,kda->kjd", gmu, mus)) / noise[:, None]
     ).sum(-1)  # fmt: skip
-    gv = g.reshape(n_tasks * n_cand, p)
+    # the stacked augmented matrices [[H, g], [g^T, s]], built in a reused buffer (fresh
+    # pages for a few MB at every call cost more than the factorisation, see
+    # predictor._linalg.workspace)
+    aug = workspace("stacked_aug", (n_tasks, n_cand, p + 1, p + 1))
+    aug[:, :, :p, :p] = prec[:, None]
+    blocks = aug[:, :, :p, :p].reshape(n_tasks, n_cand, d, m, d, m)
+    for k in range(d):
+        blocks[:, :, k, :, k, :] += gram[None]
+    # S^-1 Phi^T R^-1 e = (Phi^T y - G mu) / sqrt(r), written straight into the last row
+    g = aug[:, :, p, :p].reshape(n_tasks, n_cand, d, m)
+    np.subtract(crs[None], np.swapaxes(gmu, 0, 1), out=g)
+    g *= inv_sd[:, None, :, None]
+    aug[:, :, :p, p] = aug[:, :, p, :p]
+    gg = np.einsum("kjp,kjp->kj", aug[:, :, p, :p], aug[:, :, p, :p])
     # g^T H^-1 g <= g^T g / lambda_min(H) <= g^T g * bound (H >= S^-1 Sigma^-1 S^-1), so
     # this keeps the augmented matrix PD; the value of s does not change u = C^-1 g
-    s_last = ((gv * gv).sum(-1).reshape(n_tasks, n_cand) * bound[:, None] + 1.0).ravel()
-    uu = np.empty((n_tasks, n_cand))
-    logdet_h = np.empty((n_tasks, n_cand))
-    gv = gv.reshape(n_tasks, n_cand, p)
-    s_last = s_last.reshape(n_tasks, n_cand)
-    # factorise in chunks that stay in cache while they are built (one (K*J, P+1, P+1) array
-    # of a few MB is about 2.5x slower on a shared machine)
-    chunk = max(1, _CHUNK_BYTES // (8 * (p + 1) ** 2))
-    chunk = -(-n_cand // -(-n_cand // chunk))  # equal chunks
-    for t in range(n_tasks):
-        for a in range(0, n_cand, chunk):
-            b = min(a + chunk, n_cand)
-            aug = np.empty((b - a, p + 1, p + 1))
-            aug[:, :p, :p] = prec[t]
-            for k in range(d):
-                sl = slice(k * m, (k + 1) * m)
-                aug[:, sl, sl] += gram[a:b]
-            aug[:, p, :p] = gv[t, a:b]
-            aug[:, :p, p] = gv[t, a:b]
-            aug[:, p, p] = s_last[t, a:b]
-            full = np.linalg.cholesky(aug)
-            u = full[:, p, :p]
-            uu[t, a:b] = (u * u).sum(-1)
-            diag = np.diagonal(full[:, :p, :p], axis1=-2, axis2=-1)
-            logdet_h[t, a:b] = 2.0 * np.log(diag).sum(-1)
+    aug[:, :, p, p] = gg * bound[:, None] + 1.0
+    full = cholesky(aug, out=workspace("stacked_chol", aug.shape))
+    u = full[:, :, p, :p]
+    uu = np.einsum("kjp,kjp->kj", u, u)
+    diag = np.diagonal(full[:, :, :p, :p], axis1=-2, axis2=-1)
+    logdet_h = 2.0 * np.log(diag).sum(-1)
     quad = r_r - uu
     log_r = np.log(noise).sum(-1)  # (K,)
     logdet = ((n_samples - m) * log_r + logdet_sigma)[:, None] + logdet_h
@@ -778,12 +774,12 @@ class IntentionModel:
         # which are excluded (BlockStats.allowed); clipping keeps the basis cheap there
         dt_on, y_on = tt[pre:] - on, yy[pre:]
         # candidates in chunks of about 1 MB of basis values (the (J, M, n') layout of
-        # RBFBasis.transposed makes both products C-contiguous)
+        # RBFBasis.transposed makes both products C-contiguous), in a reused buffer
         step = max(1, (1 << 17) // (dt_on.size * m))
         for a in range(0, n_cand, step):
             b = min(a + step, n_cand)
             z = np.minimum(dt_on[None, :] / grid[a:b, None], 1.0)  # (j, n')
-            phit = basis.transposed(z)  # (j, M, n')
+            phit = basis.transposed(z, workspace("grid_phit", (b - a, m, dt_on.size)))
             np.matmul(phit, np.swapaxes(phit, 1, 2), out=gram[a:b])
             np.matmul(phit, y_on, out=cross[a:b])
         gram += gram0

@@ -1,6 +1,6 @@
 """Measured comparison of the simulation with the recorded 2017 demonstrations.
 
-Used by ``tests/env/test_faithfulness.py``, ``scripts/record_demos.py`` and the report in
+Used by ``tests/env/test_faithfulness.py``, ``scripts/collect_demos.py`` and the report in
 ``docs/env.md``. Run ``python -m icub_collab_env.faithfulness --help``.
 """
 

@@ -2,23 +2,30 @@
 """Collect full guided demonstrations (the person never lets go) from an icub_collab_env env.
 
 Writes, in the 2017 ``record<k>.txt`` 13-column layout that ``predictor.io.load_dataset``
-reads (one sub-folder per target):
+reads (one sub-folder per target, k counted per target):
 
-- ``<out>/<target>/record<k>.txt``: time; hand position in the haptic device frame; the wrist
-  wrench the robot senses (sensor ``wrist_force``/``wrist_torque``, what the agent observes);
-  hand position in the iCub root frame;
-- ``<out>/demos.npz``: every demonstration's full state (``time_<i>``, ``hand_<i>``,
-  ``quat_<i>``, ``wrench_<i>``, ``human_wrench_<i>``, ``qpos_<i>``, ``qvel_<i>``);
+- ``<out>/<target>/record<k>.txt``: time; hand position in the haptic device frame; a wrench
+  (columns 5-10, chosen with ``--wrench``); hand position in the iCub root frame. The wrench
+  is ``sensor`` (default): the wrist wrench the robot senses (sensor
+  ``wrist_force``/``wrist_torque``, what the agent observes: the person's wrench plus the
+  hand's weight and inertia), or ``person``: the force and moment the person applies at the
+  palm;
+- ``<out>/demos.npz``: every demonstration's full state, both wrenches included
+  (``time_<i>``, ``hand_<i>``, ``quat_<i>``, ``wrench_<i>``, ``human_wrench_<i>``,
+  ``qpos_<i>``, ``qvel_<i>``, ``stop_point_<i>``, ``target_index_<i>``);
 - ``<out>/index.csv``: i, target, k, style, seed, samples;
-- ``<out>/run.json``: the command's arguments, env id and seed.
+- ``<out>/run.json``: the command's arguments, env id, seed and wrench.
 
-The episodes are run by ``icub_collab_env.faithfulness.simulate_demos`` (the recorder that
-``scripts/record_demos.py`` uses): episode i uses seed ``seed + i``, targets in turn.
+The episodes are run by ``icub_collab_env.faithfulness.simulate_demos``: the targets one after
+the other, ``--per-task`` demonstrations each, episode i with seed ``seed + i``.
 
-Example::
+Examples::
 
-    python scripts/collect_demos.py --env icub_collab_env/Heights-v0 --per-task 20 --seed 0 \
-        --out results/demos/heights
+    python scripts/collect_demos.py --env heights --per-task 20 --out results/demos/heights
+    # the person's wrench in the records, one folder per task
+    for t in heights FLT sorting; do
+        python scripts/collect_demos.py --env $t --per-task 20 --wrench person --out demos/$t
+    done
 """
 
 from __future__ import annotations
@@ -39,6 +46,9 @@ import icub_collab_env
 from icub_collab_env.faithfulness import simulate_demos
 from icub_collab_env.records import write_record
 
+#: Record columns 5-10 for --wrench: the key of the ``simulate_demos`` trace stored there.
+WRENCH_SOURCES = {"sensor": "wrench", "person": "human_wrench"}
+
 #: Short names accepted for --env.
 ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.ENV_IDS}
 
@@ -53,8 +63,21 @@ def resolve_env(name: str) -> str:
     raise ValueError(f"unknown env {name!r}; expected one of {ids} or {sorted(ALIASES)}")
 
 
-def collect(env_id: str, per_task: int, seed: int, out: Path, progress: bool = True) -> dict:
-    """Record the demonstrations and return a summary (also written to ``run.json``)."""
+def collect(
+    env_id: str,
+    per_task: int,
+    seed: int,
+    out: Path,
+    progress: bool = True,
+    wrench: str = "sensor",
+) -> dict:
+    """Record the demonstrations and return a summary (also written to ``run.json``).
+
+    ``wrench`` is ``"sensor"`` (the wrist sensor) or ``"person"`` (the person's wrench at the
+    palm): what the records' columns 5-10 hold.
+    """
+    if wrench not in WRENCH_SOURCES:
+        raise ValueError(f"wrench must be one of {sorted(WRENCH_SOURCES)}, got {wrench!r}")
     if per_task < 2:
         raise ValueError(
             f"per_task must be >= 2 (a ProMP needs two demonstrations), got {per_task}"
@@ -70,10 +93,11 @@ def collect(env_id: str, per_task: int, seed: int, out: Path, progress: bool = T
         k = counts[name] = counts.get(name, 0) + 1
         folder = out / name
         folder.mkdir(exist_ok=True)
-        write_record(folder / f"record{k}.txt", d["time"], d["hand"], d["wrench"])
+        write_record(folder / f"record{k}.txt", d["time"], d["hand"], d[WRENCH_SOURCES[wrench]])
         rows.append([i, name, k, d["style"], d["seed"], len(d["time"])])
         for key in ("time", "hand", "quat", "wrench", "human_wrench", "qpos", "qvel"):
             arrays[f"{key}_{i}"] = d[key]
+        arrays[f"stop_point_{i}"] = np.asarray(d["stop_point"])
         arrays[f"target_index_{i}"] = np.array(d["target_index"])
     np.savez_compressed(out / "demos.npz", **arrays)
     with open(out / "index.csv", "w", newline="") as fh:
@@ -85,6 +109,7 @@ def collect(env_id: str, per_task: int, seed: int, out: Path, progress: bool = T
         "env": env_id,
         "per_task": per_task,
         "seed": seed,
+        "wrench": wrench,
         "targets": counts,
         "n_demos": len(demos),
         "wall_s": round(time.perf_counter() - t0, 2),
@@ -101,15 +126,27 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--env", default="icub_collab_env/Heights-v0", help="env id or task name")
     ap.add_argument("--per-task", type=int, default=20, help="demonstrations per target")
     ap.add_argument("--seed", type=int, default=0, help="seed of the first demonstration")
+    ap.add_argument(
+        "--wrench",
+        choices=sorted(WRENCH_SOURCES),
+        default="sensor",
+        help="record columns 5-10: the wrist sensor's wrench (sensor, default, what the agent "
+        "observes) or the person's force and moment at the palm (person)",
+    )
     ap.add_argument("--out", required=True, type=Path, help="output folder")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     try:
         env_id = resolve_env(args.env)
-        summary = collect(env_id, args.per_task, args.seed, args.out, not args.no_progress)
+        summary = collect(
+            env_id, args.per_task, args.seed, args.out, not args.no_progress, args.wrench
+        )
     except ValueError as exc:
         ap.error(str(exc))
-    print(f"{summary['n_demos']} demonstrations of {env_id} in {args.out} ({summary['wall_s']} s)")
+    print(
+        f"{summary['n_demos']} demonstrations of {env_id} ({args.wrench} wrench) in {args.out} "
+        f"({summary['wall_s']} s)"
+    )
     return summary
 
 

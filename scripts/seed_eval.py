@@ -72,7 +72,7 @@ def tune_hyperparameters(folder: Path) -> str:
     """Choose M, the noise and the onset threshold on another dataset.
 
     A folder of class sub-folders (e.g. simulated demonstrations of the same targets written
-    by ``scripts/record_demos.py --layout classes``) is scored by the 5-fold cross-validated
+    by ``scripts/collect_demos.py --wrench person``) is scored by the 5-fold cross-validated
     recognition log score (``predictor.tuning.tune_multi_task``); a single-class folder of
     ``record*.txt`` (e.g. ``traj1``) by the 5-fold predictive log-likelihood of the observed
     block (``tune_single_task``). Both score the first 30 % and the first 0.5 s. The two phase

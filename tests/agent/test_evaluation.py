@@ -18,6 +18,7 @@ from predictor.evaluation import (
     run_episode,
     summarise,
 )
+from predictor.io import load_record
 from predictor.references import HoldAgent, NearestAgent, OracleAgent, min_jerk_path
 
 from .conftest import FLT, HEIGHTS
@@ -114,6 +115,12 @@ def test_evaluate_script_json_schema(tmp_path):
     cmd = [sys.executable, str(SCRIPTS / "collect_demos.py"), "--env", "heights"]
     cmd += ["--per-task", "3", "--seed", "1", "--out", str(demos), "--no-progress"]
     subprocess.run(cmd, check=True, capture_output=True)
+    # default --wrench sensor: record columns 5-10 hold the wrist sensor's wrench
+    arrays = np.load(demos / "demos.npz")
+    np.testing.assert_allclose(
+        load_record(demos / "bottom" / "record1.txt").wrench, arrays["wrench_0"], atol=1e-5
+    )
+    assert json.loads((demos / "run.json").read_text())["wrench"] == "sensor"
     cmd = [sys.executable, str(SCRIPTS / "fit_promps.py"), str(demos), "--out", str(model)]
     subprocess.run(cmd, check=True, capture_output=True)
     desc = json.loads(model.with_suffix(".json").read_text())

@@ -1,5 +1,6 @@
-"""Scripts of the env half (issue 3): record_demos output format, bench_env CLI."""
+"""Scripts of the env half (issue 3): record format, collect_demos --wrench, bench_env CLI."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -26,28 +27,38 @@ def test_record_round_trip(tmp_path):
     np.testing.assert_allclose(rec.wrench, wrench, atol=1e-6)
 
 
-def test_record_demos_script(tmp_path):
-    cmd = [sys.executable, str(ROOT / "scripts" / "record_demos.py"), "--out", str(tmp_path)]
-    cmd += ["--tasks", "FLT", "--n", "1", "--seed", "3"]
+def test_collect_demos_person_wrench(tmp_path):
+    """``--wrench person`` puts the person's wrench in record columns 5-10 (default: sensor)."""
+    script = str(ROOT / "scripts" / "collect_demos.py")
+    cmd = [sys.executable, script, "--env", "FLT", "--per-task", "2", "--seed", "3"]
+    cmd += ["--wrench", "person", "--out", str(tmp_path), "--no-progress"]
     subprocess.run(cmd, check=True, capture_output=True)
-    files = sorted((tmp_path / "FLT").glob("record*.txt"))
-    assert len(files) == 3
-    for f in files:
-        assert np.loadtxt(f).shape[1] == 13
-        rec = load_record(f)
+    demos = np.load(tmp_path / "demos.npz")
+    index = (tmp_path / "index.csv").read_text().splitlines()
+    assert index[0] == "i,target,k,style,seed,samples" and len(index) == 7
+    for line in index[1:]:
+        i, target, k = line.split(",")[:3]
+        rec = load_record(tmp_path / target / f"record{k}.txt")
+        assert np.loadtxt(tmp_path / target / f"record{k}.txt").shape[1] == 13
         assert 40 < rec.n_samples < 200
         np.testing.assert_allclose(np.diff(rec.time), 0.01, atol=1e-6)
-    demos = np.load(tmp_path / "FLT" / "demos.npz")
-    assert demos["qpos_1"].shape[1] == 7
-    assert (tmp_path / "FLT" / "index.csv").read_text().startswith("k,target,style,seed")
-
-
-def test_record_demos_class_layout(tmp_path):
-    cmd = [sys.executable, str(ROOT / "scripts" / "record_demos.py"), "--out", str(tmp_path)]
-    cmd += ["--tasks", "sorting", "--n", "1", "--layout", "classes"]
-    subprocess.run(cmd, check=True, capture_output=True)
-    for target in ("front", "left"):
-        assert len(list((tmp_path / "sorting" / target / "sim").glob("record*.txt"))) == 1
+        np.testing.assert_allclose(rec.position, demos[f"hand_{i}"], atol=1e-6)
+        np.testing.assert_allclose(rec.wrench, demos[f"human_wrench_{i}"], atol=1e-5)
+        # the sensor wrench (the default) differs: it carries the hand's weight
+        assert np.abs(rec.wrench - demos[f"wrench_{i}"]).max() > 1.0
+    assert demos["qpos_0"].shape[1] == 7 and demos["stop_point_0"].shape == (3,)
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["wrench"] == "person" and run["n_demos"] == 6
+    help_text = subprocess.run(
+        [sys.executable, script, "--help"], check=True, capture_output=True, text=True
+    ).stdout
+    assert "--wrench {person,sensor}" in help_text and "person" in help_text
+    res = subprocess.run(
+        [sys.executable, script, "--wrench", "robot", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 2 and "invalid choice" in res.stderr
 
 
 def test_bench_env_help():

@@ -337,45 +337,60 @@ def stacked_log_marginal(
     ll : ndarray, shape (K, J)
         Log marginal likelihoods.
     """
-    n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
+    n_tasks, n_cand = mu.shape[0], gram.shape[0]
+    task_of = np.repeat(np.arange(n_tasks), n_cand)
+    cand_of = np.tile(np.arange(n_cand), n_tasks)
+    ll = _pair_log_marginal(
+        prec, logdet_sigma, mu, gram, cross, sumsq, noise, n_samples, bound, task_of, cand_of
+    )
+    return ll.reshape(n_tasks, n_cand)
+
+
+def _pair_log_marginal(
+    prec, logdet_sigma, mu, gram, cross, sumsq, noise, n_samples, bound, task_of, cand_of
+):
+    """:func:`stacked_log_marginal` for (task, candidate) pairs sorted by task, (n_pairs,)."""
+    n_tasks, m = mu.shape[0], gram.shape[-1]
     d = noise.shape[1]
     p = m * d
-    mus = mu.reshape(n_tasks * d, m)
-    inv_sd = 1.0 / np.sqrt(noise)  # (K, d)
-    # G mu_kd for every candidate (G symmetric): one stacked product, (J, K*d, M)
-    gmu = np.matmul(mus, gram).reshape(n_cand, n_tasks, d, m)
-    crs = np.swapaxes(cross, 1, 2)  # (J, d, M)
-    mus = mus.reshape(n_tasks, d, m)
-    # r^T R^-1 r with r = y - Phi mu, per task and candidate
+    n_pairs = task_of.size
+    mus = mu.reshape(n_tasks, d, m)[task_of]  # (N, d, M)
+    grams = gram[cand_of]  # (N, M, M)
+    noise_p = noise[task_of]  # (N, d)
+    gmu = np.matmul(mus, grams)  # (G mu_d)^T per pair (G symmetric), (N, d, M)
+    crs = np.swapaxes(cross[cand_of], 1, 2)  # (N, d, M)
+    # r^T R^-1 r with r = y - Phi mu
     r_r = (
-        (sumsq[None, None] - 2.0 * np.einsum("jda,kda->kjd", crs, mus)
-         + np.einsum("jkda,kda->kjd", gmu, mus)) / noise[:, None]
+        (sumsq[None] - 2.0 * np.einsum("nda,nda->nd", crs, mus)
+         + np.einsum("nda,nda->nd", gmu, mus)) / noise_p
     ).sum(-1)  # fmt: skip
     # the stacked augmented matrices [[H, g], [g^T, s]], built in a reused buffer (fresh
     # pages for a few MB at every call cost more than the factorisation, see
     # predictor._linalg.workspace)
-    aug = workspace("stacked_aug", (n_tasks, n_cand, p + 1, p + 1))
-    aug[:, :, :p, :p] = prec[:, None]
-    blocks = aug[:, :, :p, :p].reshape(n_tasks, n_cand, d, m, d, m)
+    aug = workspace("stacked_aug", (n_pairs, p + 1, p + 1))
+    bounds_t = np.searchsorted(task_of, np.arange(n_tasks + 1))  # pairs sorted by task
+    for t in range(n_tasks):
+        if bounds_t[t + 1] > bounds_t[t]:
+            aug[bounds_t[t] : bounds_t[t + 1], :p, :p] = prec[t]
+    blocks = aug[:, :p, :p].reshape(n_pairs, d, m, d, m)
     for k in range(d):
-        blocks[:, :, k, :, k, :] += gram[None]
+        blocks[:, k, :, k, :] += grams
     # S^-1 Phi^T R^-1 e = (Phi^T y - G mu) / sqrt(r), written straight into the last row
-    g = aug[:, :, p, :p].reshape(n_tasks, n_cand, d, m)
-    np.subtract(crs[None], np.swapaxes(gmu, 0, 1), out=g)
-    g *= inv_sd[:, None, :, None]
-    aug[:, :, :p, p] = aug[:, :, p, :p]
-    gg = np.einsum("kjp,kjp->kj", aug[:, :, p, :p], aug[:, :, p, :p])
+    g = aug[:, p, :p].reshape(n_pairs, d, m)
+    np.subtract(crs, gmu, out=g)
+    g *= (1.0 / np.sqrt(noise_p))[:, :, None]
+    aug[:, :p, p] = aug[:, p, :p]
+    gg = np.einsum("np,np->n", aug[:, p, :p], aug[:, p, :p])
     # g^T H^-1 g <= g^T g / lambda_min(H) <= g^T g * bound (H >= S^-1 Sigma^-1 S^-1), so
     # this keeps the augmented matrix PD; the value of s does not change u = C^-1 g
-    aug[:, :, p, p] = gg * bound[:, None] + 1.0
+    aug[:, p, p] = gg * bound[task_of] + 1.0
     full = cholesky(aug, out=workspace("stacked_chol", aug.shape))
-    u = full[:, :, p, :p]
-    uu = np.einsum("kjp,kjp->kj", u, u)
-    diag = np.diagonal(full[:, :, :p, :p], axis1=-2, axis2=-1)
-    logdet_h = 2.0 * np.log(diag).sum(-1)
+    u = full[:, p, :p]
+    uu = np.einsum("np,np->n", u, u)
+    logdet_h = 2.0 * np.log(np.diagonal(full[:, :p, :p], axis1=-2, axis2=-1)).sum(-1)
     quad = r_r - uu
     log_r = np.log(noise).sum(-1)  # (K,)
-    logdet = ((n_samples - m) * log_r + logdet_sigma)[:, None] + logdet_h
+    logdet = ((n_samples - m) * log_r + logdet_sigma)[task_of] + logdet_h
     return -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
 
 
@@ -494,6 +509,18 @@ class IntentionModel:
     >>> model.recognise(t[:20] * 0.59, demos["up"][0][:20]).map_task
     'up'
     """
+
+    #: How the ``bayes`` estimator evaluates the duration grid. ``"exhaustive"`` (default)
+    #: computes the likelihood of every allowed candidate. ``"adaptive"`` computes every
+    #: ``adaptive_stride``-th candidate (and the last), then, per task and repeatedly, every
+    #: candidate between an evaluated one whose log posterior is within ``adaptive_margin``
+    #: nats of the best and its evaluated neighbours; the likelihood of the candidates left
+    #: out is interpolated linearly in log T (they lie in gaps whose both ends are more than
+    #: the margin below the best). A class attribute (not a constructor parameter): set it
+    #: on an instance, ``model.grid_search = "adaptive"``.
+    grid_search: str = "exhaustive"
+    adaptive_stride: int = 3
+    adaptive_margin: float = 20.0
 
     def __init__(
         self,
@@ -840,36 +867,90 @@ class IntentionModel:
         obs_dims: list[int],
         use_dims: Sequence[int] | None,
         candidates: NDArray[np.bool_] | None = None,
+        adaptive: bool = False,
     ) -> NDArray[np.float64]:
         """Log marginal likelihood over the grid; ``-inf`` outside ``candidates``.
 
         Only the candidates in ``candidates`` (default those allowed by the block, see
         :meth:`BlockStats.allowed`, and whose statistics were computed) are evaluated, for all
         tasks at once; the others are computed on demand when a later call asks for them.
+        ``adaptive`` (default candidates only) uses the coarse-to-fine evaluation of
+        :attr:`grid_search` and returns interpolated values for the candidates it skips.
         """
         dims = tuple(obs_dims) if use_dims is None else tuple(int(d) for d in use_dims)
         cache = st.__dict__.setdefault("_ll_cache", {})
         n_grid = st.gram.shape[0]
+        adaptive = adaptive and candidates is None
         if candidates is None:
             candidates = self._default_candidates(st)
         if dims not in cache:
             if not set(dims) <= set(obs_dims):
                 raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
-            cache[dims] = (np.full((len(self.tasks_), n_grid), -np.inf), np.zeros(n_grid, bool))
+            n_tasks = len(self.tasks_)
+            cache[dims] = (np.full((n_tasks, n_grid), -np.inf), np.zeros((n_tasks, n_grid), bool))
         lls, done = cache[dims]
-        todo = candidates & ~done
+        k = self.tasks_.index(task)
+        if adaptive:
+            key = ("adaptive", dims)
+            if key not in cache:
+                cache[key] = self._adaptive_loglik(st, obs_dims, dims, candidates)
+            return cache[key][k]
+        todo = candidates[None] & ~done
         if todo.any():
-            cols = [obs_dims.index(d) for d in dims]
-            idx = np.flatnonzero(todo)
-            cross = st.cross[idx][:, :, cols]
-            sumsq = st.sumsq[cols]
-            mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
-            ll = stacked_log_marginal(
-                precs, logdets, mus, st.gram[idx], cross, sumsq, noise, st.n, bounds
-            )
-            lls[:, idx] = ll + st.log_jacobian * len(dims) / st.sumsq.size
-            done[idx] = True
-        return lls[self.tasks_.index(task)]
+            self._eval_pairs(st, obs_dims, dims, *np.nonzero(todo))
+        return lls[k]
+
+    def _eval_pairs(self, st, obs_dims, dims, task_of, cand_of) -> None:
+        """Evaluate and cache the log-likelihoods of (task, candidate) pairs sorted by task."""
+        lls, done = st.__dict__["_ll_cache"][dims]
+        cols = [obs_dims.index(d) for d in dims]
+        uc, inv = np.unique(cand_of, return_inverse=True)
+        mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
+        ll = _pair_log_marginal(
+            precs, logdets, mus, st.gram[uc], st.cross[uc][:, :, cols], st.sumsq[cols],
+            noise, st.n, bounds, task_of, inv.ravel(),
+        )  # fmt: skip
+        lls[task_of, cand_of] = ll + st.log_jacobian * len(dims) / st.sumsq.size
+        done[task_of, cand_of] = True
+
+    def _adaptive_loglik(self, st, obs_dims, dims, candidates) -> NDArray[np.float64]:
+        """Coarse-to-fine log-likelihoods (K, J) over ``candidates`` (see ``grid_search``)."""
+        lls, done = st.__dict__["_ll_cache"][dims]
+        cand = np.flatnonzero(candidates)
+        stride = int(self.adaptive_stride)
+        n_tasks, nc = len(self.tasks_), cand.size
+        if stride <= 1 or nc <= 2 * stride:
+            todo = candidates[None] & ~done
+            if todo.any():
+                self._eval_pairs(st, obs_dims, dims, *np.nonzero(todo))
+            return lls
+        logw = np.stack([self._log_weights(t, st)[0][cand] for t in self.tasks_])  # (K, nc)
+        ev = np.zeros((n_tasks, nc), bool)
+        ev[:, ::stride] = True
+        ev[:, -1] = True
+        pos = np.arange(nc)
+        margin = float(self.adaptive_margin)
+        new = ev
+        while True:
+            todo = new & ~done[:, cand]
+            if todo.any():
+                tk, jc = np.nonzero(todo)
+                self._eval_pairs(st, obs_dims, dims, tk, cand[jc])
+            lp = np.where(ev, lls[:, cand] + logw, -np.inf)
+            good = lp >= lp.max(axis=1, keepdims=True) - margin
+            # every unevaluated candidate of a gap next to a good evaluated one
+            prev = np.maximum.accumulate(np.where(ev, pos, 0), axis=1)
+            nxt = np.minimum.accumulate(np.where(ev, pos, nc - 1)[:, ::-1], axis=1)[:, ::-1]
+            rows = np.arange(n_tasks)[:, None]
+            new = ~ev & (good[rows, prev] | good[rows, nxt])
+            if not new.any():
+                break
+            ev |= new
+        out = np.full_like(lls, -np.inf)
+        logt = np.log(self.grid_[cand])
+        for t in range(n_tasks):
+            out[t, cand] = np.interp(logt, logt[ev[t]], lls[t, cand[ev[t]]])
+        return out
 
     def _default_candidates(self, st: BlockStats) -> NDArray[np.bool_]:
         if self.arrival_threshold is not None:
@@ -879,9 +960,20 @@ class IntentionModel:
         computed = st.__dict__.get("computed")
         return ok if computed is None else ok & computed
 
-    def _estimate(
-        self, task: str, method: str, obs_dims: list[int], st: BlockStats
-    ) -> tuple[DurationEstimate, float]:
+    def _adaptive(self, method: str) -> bool:
+        """Whether the coarse-to-fine grid evaluation applies (see ``grid_search``)."""
+        if self.grid_search not in ("exhaustive", "adaptive"):
+            raise ValueError(
+                f"grid_search must be 'exhaustive' or 'adaptive', got {self.grid_search!r}"
+            )
+        same = self.duration_dims is None or self.duration_dims == self.recognition_dims
+        return self.grid_search == "adaptive" and method == "bayes" and same
+
+    def _log_weights(self, task: str, st: BlockStats) -> tuple[NDArray[np.float64], float, float]:
+        """Log prior weights of the grid, the onset used and the onset log-likelihood."""
+        cache = st.__dict__.setdefault("_logw_cache", {})
+        if task in cache:
+            return cache[task]
         grid = self.grid_
         onset = st.onset
         allowed = st.allowed(grid) if self.arrival_threshold is None else np.ones(grid.size, bool)
@@ -889,10 +981,6 @@ class IntentionModel:
         if onset is None:
             # not moving yet: the onset lies in the future; use the typical training onset
             on = max(on, float(np.median(self.promps_[task].onsets_)))
-        rec_dims = self.recognition_dims
-        dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
-        ll_rec = self._task_loglik(task, st, obs_dims, rec_dims)
-        ll_dur = ll_rec if dur_dims == rec_dims else self._task_loglik(task, st, obs_dims, dur_dims)
         prior = self.duration_priors_[task]
         onset_ll = 0.0
         if isinstance(prior, OnsetDurationPrior):
@@ -902,6 +990,20 @@ class IntentionModel:
         # geometric grid: the cell width is proportional to T
         logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
         logw -= logsumexp(logw)
+        cache[task] = (logw, on, onset_ll)
+        return cache[task]
+
+    def _estimate(
+        self, task: str, method: str, obs_dims: list[int], st: BlockStats
+    ) -> tuple[DurationEstimate, float]:
+        grid = self.grid_
+        allowed = st.allowed(grid) if self.arrival_threshold is None else np.ones(grid.size, bool)
+        rec_dims = self.recognition_dims
+        dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
+        adaptive = self._adaptive(method)
+        ll_rec = self._task_loglik(task, st, obs_dims, rec_dims, adaptive=adaptive)
+        ll_dur = ll_rec if dur_dims == rec_dims else self._task_loglik(task, st, obs_dims, dur_dims)
+        logw, on, onset_ll = self._log_weights(task, st)
         if method == "bayes":
             lp = ll_dur + logw
             lp = lp - logsumexp(lp)

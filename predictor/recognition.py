@@ -742,6 +742,7 @@ class IntentionModel:
         onset: float | None,
         n_obs: int,
         skip_ruled_out: bool = False,
+        lazy: bool = False,
     ) -> BlockStats:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
@@ -750,6 +751,16 @@ class IntentionModel:
             # candidates shorter than the elapsed movement are ruled out (BlockStats.allowed):
             # compute the statistics of the others only
             keep = _allowed(grid, onset, float(tt[-1]))
+            if lazy:
+                # only those the adaptive grid search asks for, when it asks (_eval_pairs)
+                m = basis.n_basis
+                st = BlockStats(
+                    float(tt[-1]), onset, np.zeros((grid.size, m, m)),
+                    np.zeros((grid.size, m, yy.shape[1])), (yy**2).sum(axis=0), yy.shape[0],
+                    yy[0], yy[-1], n_obs, computed=np.zeros(grid.size, bool),
+                )  # fmt: skip
+                st.__dict__["_lazy"] = (tt, yy, on, basis, keep)
+                return st
             if not keep.all():
                 idx = np.flatnonzero(keep)
                 sub = self._grid_stats_on(tt, yy, on, grid[idx], basis)
@@ -905,6 +916,12 @@ class IntentionModel:
         lls, done = st.__dict__["_ll_cache"][dims]
         cols = [obs_dims.index(d) for d in dims]
         uc, inv = np.unique(cand_of, return_inverse=True)
+        lazy = st.__dict__.get("_lazy")
+        if lazy is not None and not st.computed[uc].all():
+            tt, yy, on, basis, _ = lazy
+            miss = uc[~st.computed[uc]]
+            st.gram[miss], st.cross[miss] = self._grid_stats_on(tt, yy, on, self.grid_[miss], basis)
+            st.computed[miss] = True
         mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
         ll = _pair_log_marginal(
             precs, logdets, mus, st.gram[uc], st.cross[uc][:, :, cols], st.sumsq[cols],
@@ -958,6 +975,9 @@ class IntentionModel:
         else:
             ok = st.allowed(self.grid_)
         computed = st.__dict__.get("computed")
+        lazy = st.__dict__.get("_lazy")
+        if lazy is not None:
+            return ok & lazy[4]
         return ok if computed is None else ok & computed
 
     def _adaptive(self, method: str) -> bool:
@@ -1093,10 +1113,11 @@ class IntentionModel:
 
     def _recognise_block(self, tt, yy, obs_dims, onset, n_obs, method) -> Recognition:
         offsets = self.onset_offsets
+        lazy = self._adaptive(check_method(self.duration_method if method is None else method))
         if onset is None or not offsets:
             skip = self._skips_ruled_out(method)
             return self.recognise_from_stats(
-                self._grid_stats(tt, yy, onset, n_obs, skip), obs_dims, method
+                self._grid_stats(tt, yy, onset, n_obs, skip, lazy), obs_dims, method
             )
         # marginalise a small uniform uncertainty on the detected onset (threshold crossings
         # jitter by a few samples): evidence averaged over the offsets, durations from the
@@ -1106,7 +1127,7 @@ class IntentionModel:
             on = min(max(onset + off, 0.0), float(tt[-1]))
             recs.append(
                 self.recognise_from_stats(
-                    self._grid_stats(tt, yy, on, n_obs, self._skips_ruled_out(method)),
+                    self._grid_stats(tt, yy, on, n_obs, self._skips_ruled_out(method), lazy),
                     obs_dims,
                     method,
                 )

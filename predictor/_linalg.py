@@ -71,10 +71,18 @@ def cholesky(a: NDArray[np.float64], out: NDArray[np.float64] | None = None) -> 
 def _tri_solve(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
     """Solve ``C x = v`` for lower-triangular C (batched, vectors in the last axis)."""
     if c.ndim == 2:
-        from scipy.linalg import solve_triangular
-
-        return solve_triangular(c, v, lower=True, check_finite=False)
+        return _trtrs(c, v)
     return np.linalg.solve(c, v[..., None])[..., 0]
+
+
+def _trtrs(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``solve_triangular(c, v, lower=True)`` through LAPACK directly (a third of the cost)."""
+    from scipy.linalg.lapack import dtrtrs
+
+    x, info = dtrtrs(c, v, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular triangular factor (dtrtrs info {info})")
+    return x
 
 
 def weight_space_terms(
@@ -180,11 +188,9 @@ def posterior_from_stats(
     cov : ndarray, shape (P, P)
         ``Sigma_post = L B^-1 L^T = (L C^-T)(L C^-T)^T``.
     """
-    from scipy.linalg import solve_triangular
-
     c, u, _ = weight_space_terms(mu, chol_sigma, a, b)
     # L C^-T: solve C X^T = L^T for X^T.
-    lct = solve_triangular(c, chol_sigma.T, lower=True, check_finite=False).T
+    lct = _trtrs(c, chol_sigma.T).T
     mean = mu + lct @ u
     cov = lct @ lct.T
     return mean, 0.5 * (cov + cov.T)

@@ -16,6 +16,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -63,11 +64,8 @@ class RBFBasis:
 
     @property
     def centers(self) -> NDArray[np.float64]:
-        """Centres ``c_i`` of the Gaussians, shape (n_basis,)."""
-        m = int(self.n_basis)
-        if self.layout == "2017":
-            return np.arange(m, dtype=float) / m
-        return np.linspace(0.0, 1.0, m)
+        """Centres ``c_i`` of the Gaussians, shape (n_basis,) (read-only)."""
+        return _centers(int(self.n_basis), self.layout)
 
     @property
     def h(self) -> float:
@@ -147,6 +145,13 @@ class RBFBasis:
         np.exp(psi, out=psi)
         psi /= psi.sum(axis=-2, keepdims=True)
         return psi
+
+
+@lru_cache(maxsize=64)
+def _centers(m: int, layout: str) -> NDArray[np.float64]:
+    c = np.arange(m, dtype=float) / m if layout == "2017" else np.linspace(0.0, 1.0, m)
+    c.flags.writeable = False
+    return c
 
 
 def block_design(phi: ArrayLike, n_dims: int) -> NDArray[np.float64]:

@@ -51,7 +51,7 @@ _CHUNK_BYTES = 1 << 19
 def logsumexp(x: NDArray[np.float64]) -> float:
     """Log of the sum of exponentials of a 1-D array (``-inf`` entries allowed)."""
     x = np.asarray(x, dtype=float)
-    m = float(np.max(x))
+    m = float(x.max())
     if not np.isfinite(m):
         return m
     return m + float(np.log(np.exp(x - m).sum()))
@@ -848,6 +848,13 @@ class IntentionModel:
 
     def _stacked_prior(self, dims: tuple[int, ...]) -> tuple:
         """Per-task precision-form quantities of the observed dims, stacked over tasks."""
+        pre = None
+        if self.noise is not None:
+            # the noise is the model's (not the ProMPs'): key on it without stacking it
+            raw = np.asarray(self.noise, dtype=float).tobytes()
+            pre = ("stacked_pre", dims, raw, float(self.noise_inflation))
+            if pre in self._chol_cache:
+                return self._chol_cache[pre]
         noise = np.stack([self._noise(k)[list(dims)] for k in self.tasks_])
         key = ("stacked", dims, noise.tobytes())
         if key not in self._chol_cache:
@@ -869,6 +876,8 @@ class IntentionModel:
             self._chol_cache[key] = (
                 np.stack(mus), np.stack(precs), np.array(logdets), noise, np.array(bounds)
             )  # fmt: skip
+        if pre is not None:
+            self._chol_cache[pre] = self._chol_cache[key]
         return self._chol_cache[key]
 
     def _task_loglik(
@@ -915,7 +924,10 @@ class IntentionModel:
         """Evaluate and cache the log-likelihoods of (task, candidate) pairs sorted by task."""
         lls, done = st.__dict__["_ll_cache"][dims]
         cols = [obs_dims.index(d) for d in dims]
-        uc, inv = np.unique(cand_of, return_inverse=True)
+        used = np.zeros(lls.shape[1], bool)
+        used[cand_of] = True
+        uc = np.flatnonzero(used)
+        inv = (np.cumsum(used) - 1)[cand_of]  # position of each pair's candidate in uc
         lazy = st.__dict__.get("_lazy")
         if lazy is not None and not st.computed[uc].all():
             tt, yy, on, basis, _ = lazy
@@ -925,7 +937,7 @@ class IntentionModel:
         mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
         ll = _pair_log_marginal(
             precs, logdets, mus, st.gram[uc], st.cross[uc][:, :, cols], st.sumsq[cols],
-            noise, st.n, bounds, task_of, inv.ravel(),
+            noise, st.n, bounds, task_of, inv,
         )  # fmt: skip
         lls[task_of, cand_of] = ll + st.log_jacobian * len(dims) / st.sumsq.size
         done[task_of, cand_of] = True

@@ -5,6 +5,12 @@ Synthetic K-task reaching data (minimum-jerk profiles with random goals, duratio
 of the sizes in issue 4: K = 3 tasks, 3 position dimensions, M basis functions, 300 observed
 samples, a grid of J candidate durations. Reported times are medians over repetitions.
 
+Two evaluations of the duration grid are timed: the default exhaustive one (every allowed
+candidate, ``IntentionModel.grid_search = "exhaustive"``), which the top-level keys
+``full_prediction_ms`` and ``online_update_ms`` report (``grid_search`` says so), and the
+opt-in coarse-to-fine one (``"adaptive"``, keys ``*_adaptive_ms``), with the largest task
+posterior difference between the two over prefixes of the observed block.
+
 Example::
 
     python scripts/bench_predictor.py --json results/bench_predictor.json
@@ -60,6 +66,39 @@ def median_ms(fn, reps):
     return float(np.median(out))
 
 
+def alternated_medians_ms(fns, reps):
+    """Medians of several functions timed in alternation (the machine load drifts)."""
+    out = [[] for _ in fns]
+    for _ in range(reps):
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            out[i].append((time.perf_counter() - t0) * 1000)
+    return [float(np.median(o)) for o in out]
+
+
+def with_grid(model, grid_search, fn):
+    def run():
+        model.grid_search = grid_search
+        return fn()
+
+    return run
+
+
+def adaptive_difference(model, t_obs, y_obs):
+    """Largest task posterior difference, adaptive against exhaustive grid, over prefixes."""
+    worst, same_map = 0.0, True
+    for n in range(10, t_obs.size + 1, 10):
+        model.grid_search = "exhaustive"
+        a = model.recognise(t_obs[:n], y_obs[:n])
+        model.grid_search = "adaptive"
+        b = model.recognise(t_obs[:n], y_obs[:n])
+        worst = max(worst, float(np.abs(a.posterior - b.posterior).max()))
+        same_map &= a.map_task == b.map_task
+    model.grid_search = "exhaustive"
+    return worst, bool(same_map)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -86,6 +125,7 @@ def main(argv=None):
         "numpy": np.__version__,
         "cpu_count": os.cpu_count(),
         "threads": 1,
+        "grid_search": "exhaustive",
         "by_basis": {},
     }
     base = Baseline2017().fit(demos, times)
@@ -93,8 +133,22 @@ def main(argv=None):
     for m in tqdm(args.basis, desc="basis sizes"):
         model = IntentionModel(n_basis=m, noise=1e-5, n_durations=args.durations).fit(demos, times)
         model.predict(t_obs, y_obs)
-        full = median_ms(lambda model=model: model.predict(t_obs, y_obs), args.reps)
-        rec = median_ms(lambda model=model: model.recognise(t_obs, y_obs), args.reps)
+        full, full_ad = alternated_medians_ms(
+            [
+                with_grid(model, g, lambda model=model: model.predict(t_obs, y_obs))
+                for g in ("exhaustive", "adaptive")
+            ],
+            args.reps,
+        )
+        rec, rec_ad = alternated_medians_ms(
+            [
+                with_grid(model, g, lambda model=model: model.recognise(t_obs, y_obs))
+                for g in ("exhaustive", "adaptive")
+            ],
+            args.reps,
+        )
+        model.grid_search = "exhaustive"
+        diff, same_map = adaptive_difference(model, t_obs, y_obs)
         online = IntentionPredictor(model)
         for tk, yk in zip(t_obs[: -args.reps], y_obs[: -args.reps], strict=True):
             online.add(tk, yk)
@@ -103,20 +157,36 @@ def main(argv=None):
             t0 = time.perf_counter()
             online.add(tk, yk)
             upd.append((time.perf_counter() - t0) * 1000)
-        state_ms = median_ms(
-            lambda online=online, model=model: model.recognise_from_stats(online.stats()), args.reps
+        state_ms, state_ad = alternated_medians_ms(
+            [
+                with_grid(
+                    model,
+                    g,
+                    lambda online=online, model=model: model.recognise_from_stats(online.stats()),
+                )
+                for g in ("exhaustive", "adaptive")
+            ],
+            args.reps,
         )
+        model.grid_search = "exhaustive"
         results["by_basis"][str(m)] = {
             "full_prediction_ms": full,
             "recognition_ms": rec,
             "online_update_ms": float(np.median(upd)),
             "online_recognition_from_stats_ms": state_ms,
+            "full_prediction_adaptive_ms": full_ad,
+            "recognition_adaptive_ms": rec_ad,
+            "online_recognition_from_stats_adaptive_ms": state_ad,
+            "adaptive_max_posterior_difference": diff,
+            "adaptive_same_map_task": same_map,
         }
     main_m = str(max(args.basis))
+    main = results["by_basis"][main_m]
     results.update(
         {
             "n_basis": int(main_m),
             "full_prediction_ms": results["by_basis"][main_m]["full_prediction_ms"],
+            "full_prediction_adaptive_ms": main["full_prediction_adaptive_ms"],
             "online_update_ms": results["by_basis"][main_m]["online_update_ms"],
             "baseline_2017_ms": baseline_ms,
         }

@@ -16,6 +16,7 @@ without ever forming the ``n x n`` matrix or an explicit inverse.
 
 from __future__ import annotations
 
+import math
 import threading
 
 import numpy as np
@@ -43,7 +44,7 @@ def workspace(name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
     not keep it across calls that use the same name.
     """
     bufs = _WORKSPACE.__dict__.setdefault("bufs", {})
-    size = int(np.prod(shape))
+    size = math.prod(shape)
     buf = bufs.get(name)
     if buf is None or buf.size < size:
         buf = bufs[name] = np.empty(max(size, 1))

@@ -1029,7 +1029,6 @@ class IntentionModel:
         self, task: str, method: str, obs_dims: list[int], st: BlockStats
     ) -> tuple[DurationEstimate, float]:
         grid = self.grid_
-        allowed = st.allowed(grid) if self.arrival_threshold is None else np.ones(grid.size, bool)
         rec_dims = self.recognition_dims
         dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
         adaptive = self._adaptive(method)
@@ -1038,17 +1037,19 @@ class IntentionModel:
         logw, on, onset_ll = self._log_weights(task, st)
         if method == "bayes":
             lp = ll_dur + logw
-            lp = lp - logsumexp(lp)
+            norm = logsumexp(lp)
+            lp = lp - norm
             post = np.exp(lp)
             j = int(np.argmax(lp))
             t_map = float(grid[j])
             t_mean = float(np.exp(post @ np.log(grid)))  # posterior mean of log T
             if dur_dims == rec_dims:
-                evidence = float(logsumexp(ll_rec + logw))
+                evidence = float(norm)  # logsumexp(ll_rec + logw)
             else:
                 evidence = float(logsumexp(ll_rec + lp))
             point = t_mean if self.point_estimate == "mean" else t_map
             return DurationEstimate(method, t_map, point, on, grid, lp), evidence + onset_ll
+        allowed = st.allowed(grid) if self.arrival_threshold is None else np.ones(grid.size, bool)
         if method == "mean":
             dur = float(np.mean(self.promps_[task].durations_))
             crit = -np.abs(np.log(grid) - np.log(dur))

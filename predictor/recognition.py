@@ -512,11 +512,12 @@ class IntentionModel:
 
     #: How the ``bayes`` estimator evaluates the duration grid. ``"exhaustive"`` (default)
     #: computes the likelihood of every allowed candidate. ``"adaptive"`` computes every
-    #: ``adaptive_stride``-th candidate (and the last), then, per task and repeatedly, every
-    #: candidate between an evaluated one whose log posterior is within ``adaptive_margin``
-    #: nats of the best and its evaluated neighbours; the likelihood of the candidates left
-    #: out is interpolated linearly in log T (they lie in gaps whose both ends are more than
-    #: the margin below the best). A class attribute (not a constructor parameter): set it
+    #: ``adaptive_stride``-th allowed candidate (and the last), then, per task, every
+    #: candidate of the gaps next to a coarse candidate whose log posterior is within
+    #: ``adaptive_margin`` nats of the best; the likelihood of the candidates left out is
+    #: interpolated linearly in log T (they lie in gaps whose both ends are more than the
+    #: margin below the best). Only the ``bayes`` estimator with the same recognition and
+    #: duration dimensions uses it. A class attribute (not a constructor parameter): set it
     #: on an instance, ``model.grid_search = "adaptive"``.
     grid_search: str = "exhaustive"
     adaptive_stride: int = 3
@@ -957,24 +958,22 @@ class IntentionModel:
         ev = np.zeros((n_tasks, nc), bool)
         ev[:, ::stride] = True
         ev[:, -1] = True
-        pos = np.arange(nc)
-        margin = float(self.adaptive_margin)
-        new = ev
-        while True:
-            todo = new & ~done[:, cand]
-            if todo.any():
-                tk, jc = np.nonzero(todo)
-                self._eval_pairs(st, obs_dims, dims, tk, cand[jc])
-            lp = np.where(ev, lls[:, cand] + logw, -np.inf)
-            good = lp >= lp.max(axis=1, keepdims=True) - margin
-            # every unevaluated candidate of a gap next to a good evaluated one
-            prev = np.maximum.accumulate(np.where(ev, pos, 0), axis=1)
-            nxt = np.minimum.accumulate(np.where(ev, pos, nc - 1)[:, ::-1], axis=1)[:, ::-1]
-            rows = np.arange(n_tasks)[:, None]
-            new = ~ev & (good[rows, prev] | good[rows, nxt])
-            if not new.any():
-                break
-            ev |= new
+        tk, jc = np.nonzero(ev & ~done[:, cand])
+        if tk.size:
+            self._eval_pairs(st, obs_dims, dims, tk, cand[jc])
+        # fill every gap between coarse candidates with an end within the margin of the best
+        # coarse log posterior. One round is enough: the best only rises as candidates are
+        # added, so no other coarse candidate can come within the margin, and the candidates
+        # of a filled gap have evaluated neighbours on both sides.
+        lp = np.where(ev, lls[:, cand] + logw, -np.inf)
+        good = lp >= lp.max(axis=1, keepdims=True) - float(self.adaptive_margin)
+        prev = np.arange(nc) // stride * stride  # coarse neighbours of each candidate
+        nxt = np.minimum(prev + stride, nc - 1)
+        new = ~ev & (good[:, prev] | good[:, nxt])
+        tk, jc = np.nonzero(new & ~done[:, cand])
+        if tk.size:
+            self._eval_pairs(st, obs_dims, dims, tk, cand[jc])
+        ev |= new | done[:, cand]  # (and any candidate evaluated by an earlier call)
         out = np.full_like(lls, -np.inf)
         logt = np.log(self.grid_[cand])
         for t in range(n_tasks):

@@ -364,30 +364,37 @@ def _pair_log_marginal(
         (sumsq[None] - 2.0 * np.einsum("nda,nda->nd", crs, mus)
          + np.einsum("nda,nda->nd", gmu, mus)) / noise_p
     ).sum(-1)  # fmt: skip
-    # the stacked augmented matrices [[H, g], [g^T, s]], built in a reused buffer (fresh
-    # pages for a few MB at every call cost more than the factorisation, see
-    # predictor._linalg.workspace)
-    aug = workspace("stacked_aug", (n_pairs, p + 1, p + 1))
-    bounds_t = np.searchsorted(task_of, np.arange(n_tasks + 1))  # pairs sorted by task
-    for t in range(n_tasks):
-        if bounds_t[t + 1] > bounds_t[t]:
-            aug[bounds_t[t] : bounds_t[t + 1], :p, :p] = prec[t]
-    blocks = aug[:, :p, :p].reshape(n_pairs, d, m, d, m)
-    for k in range(d):
-        blocks[:, k, :, k, :] += grams
-    # S^-1 Phi^T R^-1 e = (Phi^T y - G mu) / sqrt(r), written straight into the last row
-    g = aug[:, p, :p].reshape(n_pairs, d, m)
-    np.subtract(crs, gmu, out=g)
-    g *= (1.0 / np.sqrt(noise_p))[:, :, None]
-    aug[:, :p, p] = aug[:, p, :p]
-    gg = np.einsum("np,np->n", aug[:, p, :p], aug[:, p, :p])
+    # S^-1 Phi^T R^-1 e = (Phi^T y - G mu) / sqrt(r)
+    g = (crs - gmu) * (1.0 / np.sqrt(noise_p))[:, :, None]
+    g = g.reshape(n_pairs, p)
     # g^T H^-1 g <= g^T g / lambda_min(H) <= g^T g * bound (H >= S^-1 Sigma^-1 S^-1), so
     # this keeps the augmented matrix PD; the value of s does not change u = C^-1 g
-    aug[:, p, p] = gg * bound[task_of] + 1.0
-    full = cholesky(aug, out=workspace("stacked_chol", aug.shape))
-    u = full[:, p, :p]
-    uu = np.einsum("np,np->n", u, u)
-    logdet_h = 2.0 * np.log(np.diagonal(full[:, :p, :p], axis1=-2, axis2=-1)).sum(-1)
+    s_last = np.einsum("np,np->n", g, g) * bound[task_of] + 1.0
+    uu = np.empty(n_pairs)
+    logdet_h = np.empty(n_pairs)
+    # the augmented matrices [[H, g], [g^T, s]], factorised in chunks that stay in a core's
+    # cache, built in reused buffers (fresh pages for a few MB at every call cost more than
+    # the factorisation, see predictor._linalg.workspace)
+    chunk = max(1, _CHUNK_BYTES // (8 * (p + 1) ** 2))
+    chunk = -(-n_pairs // -(-n_pairs // chunk))  # equal chunks
+    starts = np.searchsorted(task_of, np.arange(n_tasks + 1))  # pairs sorted by task
+    for a in range(0, n_pairs, chunk):
+        b = min(a + chunk, n_pairs)
+        aug = workspace("stacked_aug", (b - a, p + 1, p + 1))
+        for t in range(n_tasks):
+            lo, hi = max(starts[t], a), min(starts[t + 1], b)
+            if hi > lo:
+                aug[lo - a : hi - a, :p, :p] = prec[t]
+        blocks = aug[:, :p, :p].reshape(b - a, d, m, d, m)
+        for k in range(d):
+            blocks[:, k, :, k, :] += grams[a:b]
+        aug[:, p, :p] = g[a:b]
+        aug[:, :p, p] = g[a:b]
+        aug[:, p, p] = s_last[a:b]
+        full = cholesky(aug, out=workspace("stacked_chol", aug.shape))
+        u = full[:, p, :p]
+        uu[a:b] = np.einsum("np,np->n", u, u)
+        logdet_h[a:b] = 2.0 * np.log(np.diagonal(full[:, :p, :p], axis1=-2, axis2=-1)).sum(-1)
     quad = r_r - uu
     log_r = np.log(noise).sum(-1)  # (K,)
     logdet = ((n_samples - m) * log_r + logdet_sigma)[task_of] + logdet_h

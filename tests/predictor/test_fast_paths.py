@@ -123,3 +123,25 @@ def test_adaptive_grid_matches_exhaustive_on_recorded_data(seed_data, dataset):
             n = max(2, int(frac * len(rec.time)))
             blocks.append((rec.time[:n], rec.position[:n]))
     assert compare_grid_searches(model, blocks) < 1e-3
+
+
+def test_adaptive_grid_matches_exhaustive_online():
+    from predictor.online import IntentionPredictor
+
+    rng = np.random.default_rng(4)
+    demos, times = synthetic(rng)
+    model = IntentionModel(n_basis=12, noise=1e-5, n_durations=50).fit(demos, times)
+    t, y = reach(demos["task2"][0][-1], 3.2, 0.3, 0.01, rng)
+    online = IntentionPredictor(model)
+    worst = 0.0
+    for i, (tk, yk) in enumerate(zip(t[:300], y[:300], strict=True)):
+        online.add(tk, yk)
+        if i % 25 == 24:
+            model.grid_search = "exhaustive"
+            a = model.recognise_from_stats(online.stats())
+            model.grid_search = "adaptive"
+            b = model.recognise_from_stats(online.stats())
+            model.grid_search = "exhaustive"
+            assert a.map_task == b.map_task
+            worst = max(worst, float(np.abs(a.posterior - b.posterior).max()))
+    assert worst < 1e-3

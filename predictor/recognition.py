@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -189,6 +190,14 @@ class BlockStats:
     def allowed(self, grid: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Candidate durations compatible with the block (the movement is not over yet)."""
         return _allowed(grid, self.onset, self.t_last)
+
+
+@lru_cache(maxsize=32)
+def _phase0(basis) -> NDArray[np.float64]:
+    """Evaluate the basis at phase 0, where every sample before the onset sits (read-only)."""
+    phi0 = basis(np.zeros(1))[0]
+    phi0.flags.writeable = False
+    return phi0
 
 
 def _allowed(grid: NDArray[np.float64], onset: float | None, t_last: float) -> NDArray[np.bool_]:
@@ -805,7 +814,7 @@ class IntentionModel:
         """White-noise ``phi^T phi`` (J, M, M) and ``phi^T y`` (J, M, d) for the durations."""
         # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
         pre = int(np.searchsorted(tt, on, side="right"))
-        phi0 = basis(np.zeros(1))[0]  # (M,)
+        phi0 = _phase0(basis)  # (M,)
         m, n_cand = phi0.size, grid.size
         gram0 = pre * np.outer(phi0, phi0)
         cross0 = np.outer(phi0, yy[:pre].sum(axis=0))

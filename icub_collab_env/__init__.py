@@ -7,18 +7,31 @@ __version__ = "0.1.0"
 
 from gymnasium.envs.registration import register, registry
 
-#: Registered ids: (id, task, max_episode_steps).
+#: Registered v0 ids (first release): (id, task, max_episode_steps).
 ENV_IDS: tuple[tuple[str, str, int], ...] = (
     ("icub_collab_env/Heights-v0", "heights", 500),
     ("icub_collab_env/FLT-v0", "FLT", 300),
     ("icub_collab_env/Sorting-v0", "sorting", 400),
 )
 
-for _env_id, _task, _steps in ENV_IDS:
-    if _env_id not in registry:
-        register(
-            id=_env_id,
-            entry_point="icub_collab_env.envs.collab_v0:ICubCollabEnv",
-            max_episode_steps=_steps,
-            kwargs={"task": _task},
-        )
+#: Registered v1 ids (human calibration v1, see the env's Version History), same tasks and
+#: limits: (id, task, max_episode_steps).
+ENV_IDS_V1: tuple[tuple[str, str, int], ...] = tuple(
+    (env_id.replace("-v0", "-v1"), task, steps) for env_id, task, steps in ENV_IDS
+)
+
+#: Every registered id, v0 then v1.
+ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1
+
+for _ids, _calibration in ((ENV_IDS, "v0"), (ENV_IDS_V1, "v1")):
+    for _env_id, _task, _steps in _ids:
+        if _env_id not in registry:
+            _kwargs = {"task": _task}
+            if _calibration != "v0":
+                _kwargs["human_calibration"] = _calibration
+            register(
+                id=_env_id,
+                entry_point="icub_collab_env.envs.collab_v0:ICubCollabEnv",
+                max_episode_steps=_steps,
+                kwargs=_kwargs,
+            )

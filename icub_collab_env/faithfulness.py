@@ -20,11 +20,29 @@ from icub_collab_env.model import load_model
 from icub_collab_env.records import load_class, summarise
 from icub_collab_env.robot import FIXED_QUAT, ICubArm, solve_ik
 
-#: Recorded classes per task: (task folder, env id, class names in env target order).
+#: Recorded classes per task: (task folder, v0 env id, class names in env target order).
 RECORDED_TASKS = {
     "heights": ("icub_collab_env/Heights-v0", ("bottom", "middle", "top")),
     "FLT": ("icub_collab_env/FLT-v0", ("front", "left", "top")),
 }
+
+
+def versioned_id(env_id: str, version: str) -> str:
+    """Return the id of another version of a registered env, e.g. ``FLT-v0`` to ``FLT-v1``.
+
+    Parameters
+    ----------
+    env_id : str
+        A registered id ending in ``-v<k>``.
+    version : str
+        ``"v0"``, ``"v1"``, ...
+
+    Returns
+    -------
+    str
+    """
+    return env_id.rsplit("-v", 1)[0] + f"-{version}"
+
 
 #: Time (s) a simulated demonstration goes on after the planned movement ends, like the person
 #: who releases the haptic device's button shortly after stopping.
@@ -146,7 +164,9 @@ def simulate_demos(
     return out
 
 
-def compare(seed_dir: str | Path, n_per_target: int = 20, seed: int = 0) -> dict[str, Any]:
+def compare(
+    seed_dir: str | Path, n_per_target: int = 20, seed: int = 0, version: str = "v0"
+) -> dict[str, Any]:
     """Side-by-side statistics of recorded and simulated demonstrations per class.
 
     Parameters
@@ -157,6 +177,8 @@ def compare(seed_dir: str | Path, n_per_target: int = 20, seed: int = 0) -> dict
         Simulated demonstrations per target.
     seed : int
         First seed.
+    version : str
+        Env version to simulate (``"v0"``: ``Heights-v0`` and ``FLT-v0``; ``"v1"``: the v1 ids).
 
     Returns
     -------
@@ -166,7 +188,9 @@ def compare(seed_dir: str | Path, n_per_target: int = 20, seed: int = 0) -> dict
     """
     result: dict[str, Any] = {}
     for task, (env_id, classes) in RECORDED_TASKS.items():
-        demos = simulate_demos(env_id, n_per_target, seed=seed, progress=True)
+        demos = simulate_demos(
+            versioned_id(env_id, version), n_per_target, seed=seed, progress=True
+        )
         result[task] = {}
         for idx, cls in enumerate(classes):
             rec = load_class(Path(seed_dir) / task / cls)
@@ -271,6 +295,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--stride", type=int, default=1, help="IK: every n-th recorded sample")
     parser.add_argument("--n", type=int, default=20, help="simulated demos per target")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--version", default="v0", help="env version to simulate: v0 or v1 (default v0)"
+    )
     parser.add_argument("--skip-ik", action="store_true")
     parser.add_argument("--json", help="also write the figures to this file")
     parser.add_argument(
@@ -281,7 +308,10 @@ def main(argv: list[str] | None = None) -> None:
     if not args.skip_ik:
         out["ik"] = _jsonable(ik_reach(args.seed_data, stride=args.stride))
     out["success_radius_coverage"] = success_radius_coverage(args.seed_data)
-    out["demos"] = compare(args.seed_data, n_per_target=args.n, seed=args.seed)
+    out["version"] = args.version
+    out["demos"] = compare(
+        args.seed_data, n_per_target=args.n, seed=args.seed, version=args.version
+    )
     text = json.dumps(out, indent=2)
     print(markdown_table(out["demos"]) if args.markdown else text)
     if args.json:

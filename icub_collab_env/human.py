@@ -5,6 +5,14 @@ a minimum-jerk profile on a curved path (a lateral bump), after an initial dwell
 hand toward a goal orientation the same way. Person styles differ in speed (up to about 4x),
 each episode draws a person-specific stopping point near the target, end-point scatter and a
 small tremor. All randomness comes from the generator passed to :meth:`ScriptedHuman.plan`.
+
+Two calibrations exist (``ScriptedHuman(calibration=...)``, the env's ``human_calibration``):
+``"v0"``, the first release, used by the ``-v0`` ids and kept bit for bit, and ``"v1"``, refitted
+so that the durations, path lengths, initial dwell and end-point scatter of simulated full
+demonstrations lie within the recorded ranges (``docs/env.md``). v1 adds an earlier velocity
+peak for the slower people (:func:`skewed_phase`), truncated log-normal durations, per-target
+duration factors, end-point scatter and path-bump amplitudes (:class:`TargetHuman`) and a weaker
+tremor.
 """
 
 from __future__ import annotations
@@ -36,6 +44,10 @@ class PersonStyle:
         Distance (m) at which the median duration is ``movement_s``.
     log_std : float, optional
         Std of the log duration; ``ScriptedHuman.duration_log_std`` when None.
+    skew : float, optional
+        Calibration v1 only: exponent ``k`` of the phase warp of :func:`skewed_phase` (1 is the
+        plain minimum-jerk profile; larger values move the velocity peak earlier and lengthen
+        the final approach).
     """
 
     name: str
@@ -44,6 +56,7 @@ class PersonStyle:
     distance_exponent: float = 0.0
     reference_m: float = 0.15
     log_std: float | None = None
+    skew: float = 1.0
 
 
 #: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
@@ -56,6 +69,82 @@ STYLES: dict[str, PersonStyle] = {
     "slow": PersonStyle("slow", 2.2, (0.05, 0.25), log_std=0.22),
     "brisk": PersonStyle("brisk", 0.7, (0.0, 0.08), distance_exponent=0.5),
 }
+
+
+#: Styles of calibration v1 (same names as :data:`STYLES`), refitted on the recordings: the
+#: slower people reach their peak speed early and approach the target slowly (recorded peak at
+#: 20-30 % of the movement for the slowest person), so the initial dwell stays below 0.45 s at
+#: the middle and top heights even for 3.5 s demonstrations; spreads from the per-person ranges.
+STYLES_V1: dict[str, PersonStyle] = {
+    "fast": PersonStyle("fast", 0.64, (0.04, 0.12), distance_exponent=0.2, log_std=0.06),
+    "steady": PersonStyle("steady", 1.0, (0.05, 0.2), log_std=0.12, skew=1.4),
+    "careful": PersonStyle("careful", 1.35, (0.03, 0.15), log_std=0.15, skew=1.8),
+    "slow": PersonStyle("slow", 2.2, (0.08, 0.18), log_std=0.18, skew=2.5),
+    "brisk": PersonStyle("brisk", 0.7, (0.0, 0.08), distance_exponent=0.5, log_std=0.08),
+}
+
+
+@dataclass(frozen=True)
+class TargetHuman:
+    """Calibration v1 of the person's movement to one target, fitted to its recorded class.
+
+    Parameters
+    ----------
+    end_std : tuple of float
+        Per-axis std (m) of the stopping point around the nominal one (the recorded per-axis
+        end-point std of the class, times :attr:`ScriptedHuman.scatter_scale`).
+    bump_m : tuple of float
+        Range (m) of the peak lateral deviation of the path, drawn uniformly; absolute, so that
+        short reaches wander as much as the recorded ones.
+    duration_scale : float
+        Factor on the style's median movement duration.
+    dwell_offset_s : float
+        Added to the style's planned initial dwell (s).
+    start_corr : tuple of float
+        Per-axis correlation of the stopping point with the start point (the recorded start and
+        end points of a person move together, 0-0.8 per axis, which keeps the path lengths as
+        narrow as recorded); the stopping point keeps its std ``end_std``.
+    """
+
+    end_std: tuple[float, float, float]
+    bump_m: tuple[float, float]
+    duration_scale: float = 1.0
+    dwell_offset_s: float = 0.0
+    start_corr: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+#: Calibrations: the styles each one draws from and its ``ScriptedHuman`` defaults.
+CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, object]]] = {
+    "v0": (STYLES, {}),
+    "v1": (STYLES_V1, {"damping": 40.0, "tremor_amplitude": 0.0001}),
+}
+
+
+def skewed_phase(tau: float, k: float) -> tuple[float, float]:
+    """Minimum-jerk phase on the warped time ``1 - (1 - tau)^k`` and its derivative.
+
+    Parameters
+    ----------
+    tau : float
+        Normalised time in [0, 1] (clipped).
+    k : float
+        Warp exponent (>= 1); 1 gives :func:`min_jerk`. Half of the way is covered at
+        ``tau = 1 - 0.5^(1/k)`` (0.5 for minimum jerk, 0.24 for ``k = 2.5``), and the velocity
+        peaks before that.
+
+    Returns
+    -------
+    s : float
+        Phase in [0, 1].
+    ds : float
+        ``ds/dtau``.
+    """
+    if k == 1.0:
+        return min_jerk(tau)
+    tau = min(max(tau, 0.0), 1.0)
+    w = 1.0 - (1.0 - tau) ** k
+    s, ds = min_jerk(w)
+    return s, ds * k * (1.0 - tau) ** (k - 1.0)
 
 
 def min_jerk(tau: float) -> tuple[float, float]:
@@ -103,6 +192,8 @@ class HumanPlan:
         Time (s) at which the person lets go (``inf`` for full demonstrations).
     tremor_amp, tremor_freq, tremor_phase : numpy.ndarray, shape (3,)
         Per-axis tremor amplitude (m), frequency (Hz) and phase (rad).
+    skew : float
+        Phase warp exponent of :func:`skewed_phase` (1: minimum jerk, as in calibration v0).
     """
 
     style: str
@@ -117,6 +208,7 @@ class HumanPlan:
     tremor_amp: NDArray[np.float64]
     tremor_freq: NDArray[np.float64]
     tremor_phase: NDArray[np.float64]
+    skew: float = 1.0
 
     @property
     def end_time(self) -> float:
@@ -136,8 +228,9 @@ class ScriptedHuman:
     ----------
     stiffness : float
         Translational stiffness of the grasp (N/m).
-    damping : float
-        Translational damping (N s/m).
+    damping : float, optional
+        Translational damping (N s/m); 25 in calibration v0, 40 in v1 (less overshoot: the
+        recorded hand was driven by a Cartesian controller and stopped without wobbling).
     max_force : float
         Saturation of the force norm (N).
     rot_stiffness : float
@@ -154,14 +247,22 @@ class ScriptedHuman:
         Std of the log movement duration around the style median.
     bump_fraction : tuple of float
         Range of the path bump, as a fraction of the start-stop distance.
-    tremor_amplitude : float
-        Upper bound of the per-axis tremor amplitude (m), 8-12 Hz.
+    tremor_amplitude : float, optional
+        Upper bound of the per-axis tremor amplitude (m), 8-12 Hz; 0.5 mm in calibration v0,
+        0.2 mm in v1 (the recorded paths are smooth: path / chord down to 1.01).
+    calibration : str
+        ``"v0"`` (first release) or ``"v1"`` (see the module docstring): the style table
+        (:data:`STYLES` or :data:`STYLES_V1`) and the way :meth:`plan` draws the movement.
+    scatter_scale : float
+        Calibration v1: factor on the per-target stopping-point std of :class:`TargetHuman`.
+    max_log_z : float
+        Calibration v1: the log-normal duration factor is truncated at this many stds.
     """
 
     def __init__(
         self,
         stiffness: float = 400.0,
-        damping: float = 25.0,
+        damping: float | None = None,
         max_force: float = 30.0,
         rot_stiffness: float = 1.0,
         rot_damping: float = 0.02,
@@ -170,8 +271,23 @@ class ScriptedHuman:
         scatter_std: float = 0.005,
         duration_log_std: float = 0.15,
         bump_fraction: tuple[float, float] = (0.02, 0.15),
-        tremor_amplitude: float = 0.0005,
+        tremor_amplitude: float | None = None,
+        calibration: str = "v0",
+        scatter_scale: float = 1.0,
+        max_log_z: float = 2.0,
     ):
+        if calibration not in CALIBRATIONS:
+            raise ValueError(
+                f"unknown human calibration {calibration!r}; expected one of {tuple(CALIBRATIONS)}"
+            )
+        self.calibration = calibration
+        self.styles, defaults = CALIBRATIONS[calibration]
+        if damping is None:
+            damping = float(defaults.get("damping", 25.0))
+        if tremor_amplitude is None:
+            tremor_amplitude = float(defaults.get("tremor_amplitude", 0.0005))
+        self.scatter_scale = float(scatter_scale)
+        self.max_log_z = float(max_log_z)
         self.stiffness = stiffness
         self.damping = damping
         self.max_force = max_force
@@ -197,6 +313,8 @@ class ScriptedHuman:
         release_time: float | None = None,
         full_demo: bool = False,
         release_range: tuple[float, float] = (0.2, 0.6),
+        target: TargetHuman | None = None,
+        start_z: NDArray[np.float64] | None = None,
     ) -> HumanPlan:
         """Draw the person and the episode's movement.
 
@@ -220,12 +338,33 @@ class ScriptedHuman:
             Never let go.
         release_range : tuple of float
             Range of the default release fraction, drawn uniformly.
+        target : TargetHuman, optional
+            Calibration v1: the target's scatter, bump and duration factor (without it, v1 uses
+            the scalar ``stop_offset_std``, ``scatter_std`` and ``bump_fraction``).
+        start_z : numpy.ndarray, shape (3,), optional
+            Calibration v1: the start point's standardised offset from the task's mean start
+            point, to which the stopping point is correlated by ``target.start_corr``.
 
         Returns
         -------
         HumanPlan
             The plan, also kept in ``plan_``.
         """
+        if self.calibration != "v0":
+            return self._plan_v1(
+                rng,
+                start,
+                nominal_stop,
+                quat_start,
+                quat_goal,
+                styles,
+                release_fraction,
+                release_time,
+                full_demo,
+                release_range,
+                target,
+                start_z,
+            )
         style = STYLES[styles[int(rng.integers(len(styles)))]]
         dwell = float(rng.uniform(*style.dwell_s))
         nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
@@ -270,6 +409,79 @@ class ScriptedHuman:
         )
         return self.plan_
 
+    def _plan_v1(
+        self,
+        rng: np.random.Generator,
+        start: NDArray[np.float64],
+        nominal_stop: NDArray[np.float64],
+        quat_start: NDArray[np.float64],
+        quat_goal: NDArray[np.float64],
+        styles: tuple[str, ...],
+        release_fraction: float | None,
+        release_time: float | None,
+        full_demo: bool,
+        release_range: tuple[float, float],
+        target: TargetHuman | None,
+        start_z: NDArray[np.float64] | None,
+    ) -> HumanPlan:
+        """Calibration v1 of :meth:`plan` (same arguments)."""
+        style = self.styles[styles[int(rng.integers(len(styles)))]]
+        dwell = float(rng.uniform(*style.dwell_s))
+        nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
+        log_std = self.duration_log_std if style.log_std is None else style.log_std
+        median = style.movement_s * (nominal / style.reference_m) ** style.distance_exponent
+        if target is not None:
+            median *= target.duration_scale
+            dwell += target.dwell_offset_s
+        z = float(np.clip(rng.normal(), -self.max_log_z, self.max_log_z))
+        duration = float(np.clip(median * np.exp(log_std * z), 0.35, 3.6))
+        if target is not None:
+            sigma = np.asarray(target.end_std, dtype=float) * self.scatter_scale
+        else:
+            sigma = np.full(3, np.hypot(self.stop_offset_std, self.scatter_std))
+        noise = rng.normal(0.0, 1.0, 3)
+        if target is not None and start_z is not None:
+            rho = np.asarray(target.start_corr, dtype=float)
+            noise = rho * np.asarray(start_z, dtype=float) + np.sqrt(1.0 - rho**2) * noise
+        stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
+        start = np.asarray(start, dtype=float).copy()
+        chord = stop - start
+        length = float(np.linalg.norm(chord))
+        axis = chord / max(length, 1e-9)
+        side = rng.normal(size=3)
+        side -= axis * float(side @ axis)
+        side /= max(float(np.linalg.norm(side)), 1e-9)
+        if target is not None:
+            amp = float(rng.uniform(*target.bump_m))
+        else:
+            amp = length * float(rng.uniform(*self.bump_fraction))
+        bump = side * amp
+        if full_demo:
+            t_rel = float("inf")
+        elif release_time is not None:
+            t_rel = float(release_time)
+        else:
+            frac = (
+                float(rng.uniform(*release_range)) if release_fraction is None else release_fraction
+            )
+            t_rel = dwell + float(frac) * duration
+        self.plan_ = HumanPlan(
+            style=style.name,
+            start=start,
+            stop=stop,
+            quat_start=np.asarray(quat_start, dtype=float).copy(),
+            quat_goal=np.asarray(quat_goal, dtype=float).copy(),
+            dwell=dwell,
+            duration=duration,
+            bump=bump,
+            release_time=t_rel,
+            tremor_amp=rng.uniform(0.0, self.tremor_amplitude, 3),
+            tremor_freq=rng.uniform(8.0, 12.0, 3),
+            tremor_phase=rng.uniform(0.0, 2 * np.pi, 3),
+            skew=style.skew,
+        )
+        return self.plan_
+
     def holding(self, t: float) -> bool:
         """Whether the person holds the hand at time ``t`` (s).
 
@@ -302,7 +514,7 @@ class ScriptedHuman:
         """
         p = self.plan_
         tau = (t - p.dwell) / p.duration
-        s, ds = min_jerk(tau)
+        s, ds = min_jerk(tau) if p.skew == 1.0 else skewed_phase(tau, p.skew)
         ds = ds / p.duration if 0.0 < tau < 1.0 else 0.0
         # Curved path: straight line plus a half-sine bump along the phase.
         pos = p.start + s * (p.stop - p.start) + np.sin(np.pi * s) * p.bump

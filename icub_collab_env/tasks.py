@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from icub_collab_env.human import TargetHuman
 from icub_collab_env.robot import FIXED_QUAT
 
 
@@ -52,6 +53,9 @@ class TaskSpec:
         Per-axis std (m) of the recorded start points.
     use_orientation : bool
         Whether orientation is observed, commanded and needed for success.
+    human_v1 : tuple of TargetHuman, optional
+        Per target, the person's end-point scatter, path bump and duration factor of human
+        calibration v1, fitted to the recorded class (``sorting`` reuses FLT front and left).
     """
 
     name: str
@@ -64,6 +68,7 @@ class TaskSpec:
     styles: tuple[str, ...]
     start_std: tuple[float, float, float] = (0.010, 0.006, 0.006)
     use_orientation: bool = False
+    human_v1: tuple[TargetHuman, ...] | None = None
 
     def target_index(self, target: int | str) -> int:
         """Index of a target given by index or name.
@@ -100,6 +105,14 @@ class TaskSpec:
 
 _FIXED = tuple(float(v) for v in FIXED_QUAT)
 
+#: Human calibration v1 of the FLT targets (front, left, top): recorded per-axis end-point std,
+#: bump range and duration factor.
+_FLT_V1 = (
+    TargetHuman((0.0091, 0.0118, 0.0067), (0.003, 0.015), 1.0, 0.04, (0.30, 0.25, 0.18)),
+    TargetHuman((0.0163, 0.0099, 0.0100), (0.012, 0.025), 1.03, 0.0, (0.49, 0.0, 0.02)),
+    TargetHuman((0.0117, 0.0056, 0.0079), (0.000, 0.008), 0.92, 0.0, (0.83, 0.38, 0.31)),
+)
+
 TASKS: dict[str, TaskSpec] = {
     "heights": TaskSpec(
         name="heights",
@@ -111,6 +124,13 @@ TASKS: dict[str, TaskSpec] = {
         goal_quats=(_FIXED, _FIXED, _FIXED),
         styles=("fast", "steady", "careful", "slow"),
         start_std=(0.0099, 0.0055, 0.0055),
+        human_v1=(
+            TargetHuman((0.0078, 0.0065, 0.0143), (0.016, 0.034), 1.0, 0.06, (0.66, 0.42, 0.43)),
+            TargetHuman((0.0097, 0.0077, 0.0075), (0.012, 0.035), start_corr=(0.08, 0.0, 0.53)),
+            TargetHuman(
+                (0.0125, 0.0079, 0.0062), (0.025, 0.055), 1.05, start_corr=(0.59, 0.17, 0.16)
+            ),
+        ),
     ),
     "FLT": TaskSpec(
         name="FLT",
@@ -122,6 +142,7 @@ TASKS: dict[str, TaskSpec] = {
         goal_quats=(_FIXED, _FIXED, _FIXED),
         styles=("brisk",),
         start_std=(0.0109, 0.0063, 0.0067),
+        human_v1=_FLT_V1,
     ),
     # The 2017 real-robot sorting: two bins, front and left, each with its own drop gesture.
     # The bins sit below the FLT front and left targets; the drop gestures tip the palm by 40
@@ -142,5 +163,6 @@ TASKS: dict[str, TaskSpec] = {
         styles=("brisk", "steady", "careful"),
         start_std=(0.0109, 0.0063, 0.0067),
         use_orientation=True,
+        human_v1=_FLT_V1[:2],
     ),
 }

@@ -12,7 +12,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from icub_collab_env.human import STYLES, ScriptedHuman
+from icub_collab_env.human import CALIBRATIONS, STYLES, ScriptedHuman
 from icub_collab_env.model import ARM_JOINTS, BuildOptions, Marker, load_model
 from icub_collab_env.robot import (
     FIXED_QUAT,
@@ -190,7 +190,10 @@ class ICubCollabEnv(gym.Env):
     movement drawn uniformly from `release_range` (default 20-60 %), or as given in
     `reset(options=...)`;
     afterwards the force is zero and the contact flag drops. `human_kwargs` overrides the
-    `ScriptedHuman` parameters (stiffness, damping, saturation, offsets, bump, tremor).
+    `ScriptedHuman` parameters (stiffness, damping, saturation, offsets, bump, tremor). The
+    figures above are calibration v0; the v1 ids use `human_calibration="v1"` (Version History),
+    where the per-target scatter and bump of `TaskSpec.human_v1` replace the offsets and the
+    bump fraction.
 
     ## Rewards
 
@@ -245,6 +248,7 @@ class ICubCollabEnv(gym.Env):
     | `release_range` | tuple | `(0.2, 0.6)` | default release fractions |
     | `reset_noise_scale` | float | `0.01` | rad |
     | `human_kwargs` | dict or None | `None` | passed to `ScriptedHuman` |
+    | `human_calibration` | str | `"v0"` | `"v0"` or `"v1"` (see Version History) |
     | `width` | int | `640` | render width |
     | `height` | int | `480` | render height |
     | `camera_name` | str | `"side"` | render camera |
@@ -259,7 +263,28 @@ class ICubCollabEnv(gym.Env):
 
     ## Version History
 
-    - v0: initial version.
+    - v1 (`Heights-v1`, `FLT-v1`, `Sorting-v1`; `human_calibration="v1"`): the scripted person
+      refitted to the recorded 2017 demonstrations, so that the durations, path lengths, initial
+      dwell and end-point scatter of simulated full demonstrations lie within the recorded
+      ranges (in v0, 17 of the 54 min / median / max values fell outside, see `docs/env.md`).
+      Robot, spaces, reward, start distribution and time limits are those of v0. What changed,
+      and why:
+      - slower people reach their peak speed earlier and approach the target slowly (phase
+        `human.skewed_phase`, exponent 1.4 / 1.8 / 2.5 for `steady` / `careful` / `slow`), as
+        recorded: the slowest person covers half the way in the first third of the movement, so
+        the initial dwell stays under 0.45 s at the middle and top heights (v0: up to 0.8 s);
+      - duration spread per style (log std 0.06-0.18, truncated at 2 std) and per-target duration
+        factors; `fast` grows with distance; FLT dwell 0-0.08 s plus 0.04 s at the front target;
+        heights bottom dwell plus 0.06 s (all recorded people wait longer there);
+      - stopping point: the recorded per-axis end-point std of each class (v0: 0.78 cm per axis
+        everywhere, too little at FLT left), correlated with the start point as recorded;
+      - path bump: an absolute amplitude range per target (e.g. 1.6-3.4 cm at heights bottom,
+        0-0.8 cm at FLT top) instead of 2-15 % of the distance, so short reaches wander like the
+        recorded ones (path / chord median 1.35 against 1.34 recorded; v0 1.14);
+      - grasp damping 40 N s/m (v0 25) and tremor at most 0.1 mm (v0 0.5 mm): the recorded hand
+        stopped without wobble and its straight paths have path / chord down to 1.01.
+    - v0: initial version (first release), kept bit for bit: the committed RL results and
+      evaluations were made on it.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
@@ -279,6 +304,7 @@ class ICubCollabEnv(gym.Env):
         release_range: tuple[float, float] = (0.2, 0.6),
         reset_noise_scale: float = 0.01,
         human_kwargs: dict[str, Any] | None = None,
+        human_calibration: str = "v0",
         width: int = 640,
         height: int = 480,
         camera_name: str = "side",
@@ -311,6 +337,14 @@ class ICubCollabEnv(gym.Env):
         self.release_range = (lo, hi)
         self.reset_noise_scale = float(reset_noise_scale)
         self.human_kwargs = dict(human_kwargs or {})
+        if human_calibration not in CALIBRATIONS:
+            raise ValueError(
+                f"unknown human_calibration {human_calibration!r}; expected one of "
+                f"{tuple(CALIBRATIONS)}"
+            )
+        if "calibration" in self.human_kwargs:
+            raise ValueError("give the calibration as human_calibration, not in human_kwargs")
+        self.human_calibration = human_calibration
         self.width, self.height, self.camera_name = int(width), int(height), camera_name
 
         self.model = load_model(_build_options(self.task_spec))
@@ -321,7 +355,7 @@ class ICubCollabEnv(gym.Env):
         self.controller = CartesianController(self.arm, dt=self.dt)
         self.start_qpos = np.array(_start_qpos(task))
         self.follower = CompliantFollower(self.arm, posture=self.start_qpos)
-        self.human = ScriptedHuman(**self.human_kwargs)
+        self.human = ScriptedHuman(calibration=human_calibration, **self.human_kwargs)
         self._start_sphere = np.array(self.task_spec.start_sphere)
         self._use_ori = self.task_spec.use_orientation
 
@@ -445,7 +479,9 @@ class ICubCollabEnv(gym.Env):
         q0 = np.clip(self.start_qpos + noise, self.arm.lower, self.arm.upper)
         self.arm.set_joint_state(q0)
         # Start point scattered like the recorded ones, hand in the 2017 orientation.
-        start = np.array(spec.start_point) + rng.normal(0.0, 1.0, 3) * np.array(spec.start_std)
+        v1 = self.human_calibration != "v0" and spec.human_v1 is not None
+        start_z = rng.normal(0.0, 1.0, 3)
+        start = np.array(spec.start_point) + start_z * np.array(spec.start_std)
         move_palm(self.arm, start, FIXED_QUAT)
         self._goal = np.array(spec.goals[self._target])
         self._goal_quat = np.array(spec.goal_quats[self._target])
@@ -461,6 +497,8 @@ class ICubCollabEnv(gym.Env):
             release_time=opts.get("release_time"),
             full_demo=opts["full_demo"],
             release_range=self.release_range,
+            target=spec.human_v1[self._target] if v1 else None,
+            start_z=start_z if v1 else None,
         )
         self._released_at = None
         self._human_wrench = np.zeros(6)

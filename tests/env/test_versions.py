@@ -1,0 +1,234 @@
+"""Env versions (issue 3): v0 stays bit for bit, v1 (recalibrated human) conforms like v0."""
+
+import hashlib
+import pickle
+import warnings
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import icub_collab_env
+from icub_collab_env.envs.collab_v0 import ICubCollabEnv
+from icub_collab_env.human import STYLES, STYLES_V1, ScriptedHuman, min_jerk, skewed_phase
+from icub_collab_env.tasks import TASKS
+
+V0_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
+V1_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V1]
+
+#: Plans drawn by the v0 ids at reset(seed=0) and reset(seed=1) on the committed v0 code:
+#: (target index, style, dwell, duration, release time, stop point, bump). They depend only on
+#: the generator's draws and a little arithmetic, so they hold across MuJoCo versions.
+V0_PLANS = {
+    "icub_collab_env/Heights-v0": [
+        (2, "careful", 0.03032862002, 0.952514428804, 0.467414444959,
+         (-0.313034044898, -0.101056966465, 0.266664548554),
+         (0.0233437515, -0.00256567573, 0.004504421534)),
+        (1, "careful", 0.094577197586, 1.208810090408, 0.810549224931,
+         (-0.318778849151, -0.100354999631, 0.196683534964),
+         (-0.012099305194, 7.8071351e-05, -0.004851253054)),
+    ],
+    "icub_collab_env/FLT-v0": [
+        (2, "brisk", 0.000219080014, 0.556938691782, 0.255784770335,
+         (-0.302034044898, -0.055056966465, 0.223664548554),
+         (0.020035331112, -0.001058982974, 0.00298430543)),
+        (1, "brisk", 0.043051465058, 0.716108204311, 0.46719868794,
+         (-0.283778849151, -0.233354999631, 0.058683534964),
+         (-0.011363293298, 0.000175744138, -0.012138969332)),
+    ],
+    "icub_collab_env/Sorting-v0": [
+        (1, "steady", 0.050410775026, 0.705566243558, 0.374178052758,
+         (-0.287034044898, -0.238056966465, 0.056664548554),
+         (0.012858612547, 0.00079500572, 0.016397652707)),
+        (0, "steady", 0.130721496983, 0.895414881784, 0.661071146868,
+         (-0.324778849151, -0.111354999631, 0.070683534964),
+         (-0.004936742149, 0.001415091106, -0.006847448685)),
+    ],
+}  # fmt: skip
+
+#: SHA-256 of :func:`rollout_digest` over the three v0 ids, measured before v1 was added, and
+#: the versions it was measured with (floating point may legitimately differ on others).
+V0_DIGEST = "38e60529db67e202b1144d83b634b4c9d9ea34cba7e7d01fb8412acb9cb0744b"
+V0_DIGEST_VERSIONS = ("4.0.1", "2.4.6")
+
+
+def rollout_digest(env_ids) -> str:
+    """Hash of seeded rollouts: random actions after a release, then a full demonstration."""
+    h = hashlib.sha256()
+    for env_id in env_ids:
+        env = make(env_id)
+        for seed, opts in ((0, None), (7, {"full_demo": True})):
+            obs, info = env.reset(seed=seed, options=opts)
+            rng = np.random.default_rng(seed)
+            h.update(obs.tobytes())
+            for _ in range(200):
+                a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+                obs, r, term, trunc, info = env.step(a)
+                h.update(obs.tobytes())
+                h.update(np.float64(r).tobytes())
+                if term or trunc:
+                    break
+            h.update(np.float64(info["release_time"]).tobytes())
+            h.update(info["stop_point"].tobytes())
+    return h.hexdigest()
+
+
+def make(env_id, **kw):
+    with warnings.catch_warnings():
+        # Gymnasium warns that a v0 id "is out of date" once a v1 exists; v0 is kept on purpose.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return gym.make(env_id, **kw)
+
+
+def test_v1_ids_registered_like_v0():
+    assert len(V1_IDS) == len(V0_IDS) == 3
+    for (e0, t0, s0), (e1, t1, s1) in zip(
+        icub_collab_env.ENV_IDS, icub_collab_env.ENV_IDS_V1, strict=True
+    ):
+        assert e1 == e0.replace("-v0", "-v1") and t1 == t0 and s1 == s0
+        spec0, spec1 = gym.spec(e0), gym.spec(e1)
+        assert spec1.max_episode_steps == spec0.max_episode_steps == s0
+        assert spec1.entry_point == spec0.entry_point
+        assert spec1.kwargs == {"task": t1, "human_calibration": "v1"}
+        assert spec0.kwargs == {"task": t0}
+    assert icub_collab_env.ALL_ENV_IDS == icub_collab_env.ENV_IDS + icub_collab_env.ENV_IDS_V1
+    assert make(V1_IDS[0]).unwrapped.human.calibration == "v1"
+    assert make(V0_IDS[0]).unwrapped.human.calibration == "v0"
+
+
+@pytest.mark.parametrize("env_id", V0_IDS)
+def test_v0_plans_unchanged(env_id):
+    env = make(env_id)
+    for seed, expected in enumerate(V0_PLANS[env_id]):
+        _, info = env.reset(seed=seed)
+        p = env.unwrapped.human.plan_
+        target, style, dwell, duration, release, stop, bump = expected
+        assert info["target_index"] == target and p.style == style
+        np.testing.assert_allclose(
+            [p.dwell, p.duration, p.release_time, *p.stop, *p.bump],
+            [dwell, duration, release, *stop, *bump],
+            rtol=1e-9,
+            atol=1e-11,
+        )
+        assert p.skew == 1.0
+
+
+def test_v0_rollouts_bit_for_bit():
+    versions = (mujoco.__version__, np.__version__)
+    if versions != V0_DIGEST_VERSIONS:
+        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
+    assert rollout_digest(V0_IDS) == V0_DIGEST
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_v0_is_the_default_construction(task):
+    env_id = {t: e for e, t, _ in icub_collab_env.ENV_IDS}[task]
+    a = make(env_id).unwrapped
+    b = ICubCollabEnv(task=task)
+    c = ICubCollabEnv(task=task, human_calibration="v0")
+    outs = []
+    for env in (a, b, c):
+        obs, info = env.reset(seed=11)
+        for _ in range(120):
+            obs, *_ = env.step(np.full(env.action_space.shape, 0.3))
+        outs.append((obs, info["release_time"], env.human.plan_.stop))
+    for other in outs[1:]:
+        assert np.array_equal(outs[0][0], other[0]) and outs[0][1] == other[1]
+        assert np.array_equal(outs[0][2], other[2])
+
+
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_gymnasium_and_sb3_check_env(env_id):
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3.check_env(env.unwrapped, warn=True)
+
+
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_same_seed_same_rollout_and_pickle(env_id):
+    runs = []
+    for _ in range(2):
+        env = make(env_id)
+        env.action_space.seed(0)
+        obs, info = env.reset(seed=3)
+        out = [obs]
+        for _ in range(120):
+            obs, r, *_ = env.step(env.action_space.sample())
+            out.append(obs)
+        runs.append((np.array(out), info["release_time"], env))
+    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1] == runs[1][1]
+    env = runs[0][2]
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(60):
+        a = env.action_space.sample()
+        o1, r1, *_ = env.step(a)
+        o2, r2, *_ = clone.step(a)
+        assert np.array_equal(o1, o2) and r1 == r2
+
+
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_plans_differ_from_v0_and_stay_in_range(env_id):
+    v1 = make(env_id)
+    v0 = make(env_id.replace("-v1", "-v0"))
+    spec = v1.unwrapped.task_spec
+    differ = 0
+    for seed in range(10):
+        _, i1 = v1.reset(seed=seed)
+        _, i0 = v0.reset(seed=seed)
+        p = v1.unwrapped.human.plan_
+        style = STYLES_V1[p.style]
+        assert p.skew == style.skew
+        assert style.dwell_s[0] <= p.dwell - spec.human_v1[i1["target_index"]].dwell_offset_s
+        bump = spec.human_v1[i1["target_index"]].bump_m
+        assert bump[0] - 1e-12 <= np.linalg.norm(p.bump) <= bump[1] + 1e-12
+        differ += i1["release_time"] != i0["release_time"]
+    assert differ >= 8
+
+
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_full_demos_reach_stopping_point(env_id):
+    env = make(env_id)
+    for seed in range(3):
+        _, info = env.reset(seed=seed, options={"full_demo": True})
+        while info["time"] < info["movement_end_time"] + 0.1:
+            _, _, _, trunc, info = env.step(np.zeros(env.action_space.shape))
+            assert info["contact"]
+            if trunc:
+                break
+        assert np.linalg.norm(env.unwrapped.arm.palm_pos - info["stop_point"]) < 0.03
+
+
+def test_calibration_arguments_are_checked():
+    with pytest.raises(ValueError, match="human_calibration"):
+        ICubCollabEnv(task="FLT", human_calibration="v9")
+    with pytest.raises(ValueError, match="human_calibration"):
+        ICubCollabEnv(task="FLT", human_kwargs={"calibration": "v1"})
+    with pytest.raises(ValueError, match="calibration"):
+        ScriptedHuman(calibration="v2")
+    assert ScriptedHuman().tremor_amplitude == 0.0005 and ScriptedHuman().damping == 25.0
+    h1 = ScriptedHuman(calibration="v1")
+    assert h1.styles is STYLES_V1 and h1.damping == 40.0 and h1.tremor_amplitude == 0.0001
+    assert ScriptedHuman(calibration="v1", damping=30.0).damping == 30.0
+    assert set(STYLES_V1) == set(STYLES)
+
+
+def test_skewed_phase():
+    taus = np.linspace(0.0, 1.0, 201)
+    for tau in taus:
+        assert skewed_phase(tau, 1.0) == min_jerk(tau)
+    for k in (1.4, 2.5):
+        s = np.array([skewed_phase(t, k)[0] for t in taus])
+        ds = np.array([skewed_phase(t, k)[1] for t in taus])
+        assert s[0] == 0.0 and s[-1] == pytest.approx(1.0) and np.all(np.diff(s) >= 0)
+        np.testing.assert_allclose(np.gradient(s, taus), ds, atol=0.05)
+        half = 1 - 0.5 ** (1 / k)
+        assert skewed_phase(half, k)[0] == pytest.approx(0.5)
+        assert taus[np.argmax(ds)] <= half
+        # Earlier onset than minimum jerk: 5 % of the way is reached sooner.
+        mj = np.array([min_jerk(t)[0] for t in taus])
+        assert np.argmax(s > 0.05) < np.argmax(mj > 0.05)

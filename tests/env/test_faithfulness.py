@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import icub_collab_env
 from icub_collab_env import faithfulness as F
 from icub_collab_env.records import load_class, summarise
 
@@ -53,11 +54,37 @@ def test_simulated_statistics_within_recorded_ranges(seed_data, task):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "env_id", ["icub_collab_env/Heights-v0", "icub_collab_env/FLT-v0", "icub_collab_env/Sorting-v0"]
-)
+@pytest.mark.parametrize("env_id", [eid for eid, _, _ in icub_collab_env.ALL_ENV_IDS])
 def test_full_demos_end_within_3cm_many_episodes(env_id):
     demos = F.simulate_demos(env_id, n_per_target=40, seed=1000)
     errs = np.array([np.linalg.norm(d["hand"][-1] - d["stop_point"]) for d in demos])
     assert len(errs) >= 80
     assert np.mean(errs < 0.03) >= 0.95
+
+
+#: Relative tolerance on the extremes of the v1 path lengths only. The recorded FLT left and top
+#: path ranges (3.7 and 3.1 cm) are narrower than their spread suggests (std 1.1 cm); the
+#: simulated std matches (0.8-1.4 cm), so a 20-sample block can exceed them by a few mm.
+PATH_EXTREME_TOL = 0.05
+
+
+@pytest.fixture(scope="module")
+def v1_comparison(seed_data):
+    return F.compare(seed_data, n_per_target=20, seed=0, version="v1")
+
+
+@pytest.mark.parametrize("task", ["heights", "FLT"])
+def test_v1_statistics_within_recorded_ranges(v1_comparison, task):
+    for cls, res in v1_comparison[task].items():
+        rec, sim = res["recorded"], res["simulated"]
+        assert sim["n"] == 20
+        for key in ("duration_s", "path_length_m", "dwell_s"):
+            lo, hi, med = rec[f"{key}_min"], rec[f"{key}_max"], rec[f"{key}_median"]
+            tol = PATH_EXTREME_TOL if key == "path_length_m" and task == "FLT" else 0.0
+            where = f"{task}/{cls} {key}"
+            assert lo * (1 - tol) - 1e-9 <= sim[f"{key}_min"], where
+            assert sim[f"{key}_max"] <= hi * (1 + tol) + 1e-9, where
+            assert lo <= sim[f"{key}_median"] <= hi, where
+            assert abs(sim[f"{key}_median"] - med) <= 0.25 * med, where
+        assert abs(sim["end_std_m"] - rec["end_std_m"]) <= 0.003, f"{task}/{cls} end std"
+        assert res["stop_error_within_3cm"] >= 0.95

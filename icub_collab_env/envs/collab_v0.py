@@ -271,7 +271,7 @@ class ICubCollabEnv(gym.Env):
       and why:
       - slower people reach their peak speed earlier and approach the target slowly (phase
         `human.skewed_phase`, exponent 1.4 / 1.8 / 2.5 for `steady` / `careful` / `slow`), as
-        recorded: the slowest person covers half the way in the first third of the movement, so
+        recorded: the slowest person covers half the way in the first third of the recording, so
         the initial dwell stays under 0.45 s at the middle and top heights (v0: up to 0.8 s);
       - duration spread per style (log std 0.06-0.18, truncated at 2 std) and per-target duration
         factors; `fast` grows with distance; FLT dwell 0-0.08 s plus 0.04 s at the front target;

@@ -30,12 +30,18 @@ defaults: &defaults
 icub_collab_env/Heights-v0:
   <<: *defaults
 
+icub_collab_env/Heights-v1:
+  <<: *defaults
+
 icub_collab_env/FLT-v0:
+  <<: *defaults
+
+icub_collab_env/FLT-v1:
   <<: *defaults
 
 # Sorting: the drop gesture turns the hand, so the model also sees the palm quaternion
 # (w x y z, 4 more dimensions) and the agent tracks the predicted orientation too.
-icub_collab_env/Sorting-v0:
+icub_collab_env/Sorting-v0: &sorting
   <<: *defaults
   features: [position, quat]
   model:
@@ -45,3 +51,6 @@ icub_collab_env/Sorting-v0:
     onset_threshold: 0.005
     onset_prior: true
     relative_to_start: true
+
+icub_collab_env/Sorting-v1:
+  <<: *sorting

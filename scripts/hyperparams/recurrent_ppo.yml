@@ -21,5 +21,11 @@ defaults: &defaults
 icub_collab_env/Heights-v0:
   <<: *defaults
 
+icub_collab_env/Heights-v1:
+  <<: *defaults
+
 icub_collab_env/FLT-v0:
+  <<: *defaults
+
+icub_collab_env/FLT-v1:
   <<: *defaults

@@ -12,7 +12,7 @@ P=runs/promp
 mkdir -p "$P" "$R/promp"
 
 # ProMP agent and the reference agents: 20 demonstrations per target, the evaluate.py episodes.
-$PY scripts/collect_demos.py --env heights --per-task 20 --seed 0 --out $P/demos_heights --no-progress
+$PY scripts/collect_demos.py --env $ENV --per-task 20 --seed 0 --out $P/demos_heights --no-progress
 $PY scripts/fit_promps.py $P/demos_heights --out $P/model_heights.npz
 $PY scripts/evaluate.py --env $ENV --agent all --model $P/model_heights.npz \
     --episodes 30 --release 0.2,0.3,0.4,0.5,0.6 --seed 100 --json $R/promp/eval.json --no-progress

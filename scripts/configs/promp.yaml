@@ -30,8 +30,19 @@ defaults: &defaults
 icub_collab_env/Heights-v0:
   <<: *defaults
 
+# v1 sections: model hyperparameters chosen on validation episodes of the v1 envs (episode
+# seeds 50000-50299, disjoint from the evaluation seeds 10000+ and 100+), by the mean success
+# at 30 and 40 % release over the variants listed in docs/results/agent/v1_validation.json
+# (n_basis 8-16, noise 1e-6 to 1e-4, white or OU noise); FLT and sorting keep the defaults.
 icub_collab_env/Heights-v1:
   <<: *defaults
+  model:
+    n_basis: 12
+    noise: 3.0e-6
+    duration_method: bayes
+    onset_threshold: 0.005
+    onset_prior: true
+    relative_to_start: true
 
 icub_collab_env/FLT-v0:
   <<: *defaults

@@ -1,6 +1,7 @@
 #!/bin/bash
 # Regenerates every committed issue-6 result on icub_collab_env/Heights-v0, one process at a
-# time (about 90 minutes on the 2-core development machine). The tables and figures alone are
+# time (about 90 minutes on the 2-core development machine, plus about 2.5 hours for the
+# aimed-budget runs at the end). The tables and figures alone are
 # regenerated from the committed JSONs in seconds by `python scripts/compare.py`.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -33,6 +34,15 @@ done
 for s in 0 1; do
   $PY scripts/train_rl.py --algo sac --env $ENV --timesteps 100000 --seed $s \
       --out "$R/sac@100000/seed$s" --eval-episodes 30 --no-progress
+done
+
+# The budgets issue 6 aims at: SAC + history 2x10^5 steps and PPO + history 10^6 steps, 3 seeds
+# each (about 18 and 20-30 minutes per seed on this machine).
+for s in 0 1 2; do
+  $PY scripts/train_rl.py --algo sac --env $ENV --timesteps 200000 --seed $s \
+      --out "$R/sac@200000/seed$s" --eval-episodes 30 --no-progress
+  $PY scripts/train_rl.py --algo ppo --env $ENV --timesteps 1000000 --seed $s \
+      --out "$R/ppo@1000000/seed$s" --eval-episodes 30 --no-progress
 done
 
 $PY scripts/compare.py

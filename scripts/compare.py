@@ -157,8 +157,9 @@ def markdown(
     rl: dict[str, list[dict[str, Any]]],
     promp_rows: list[dict[str, Any]],
     promp_cost: dict[str, Any],
+    figure_dir: str = "../assets",
 ) -> str:
-    """Write the text of ``docs/results.md``."""
+    """Write the text of ``docs/results.md`` (figures linked from ``figure_dir``)."""
     releases, stats = build_table(rl, promp_rows)
     lines = [
         "# Results: RL baselines against the ProMP agent",
@@ -302,11 +303,11 @@ def markdown(
     lines += [
         "## Figures",
         "",
-        "![success](../assets/rl_success.png)",
+        f"![success]({figure_dir}/rl_success.png)",
         "",
-        "![goal error](../assets/rl_goal_error.png)",
+        f"![goal error]({figure_dir}/rl_goal_error.png)",
         "",
-        "![cost](../assets/rl_cost.png)",
+        f"![cost]({figure_dir}/rl_cost.png)",
         "",
     ]
     return "\n".join(lines)
@@ -425,7 +426,8 @@ def main(argv: list[str] | None = None) -> str:
     promp_rows, promp_cost = load_promp(args.results, args.env)
     if not rl and not promp_rows:
         ap.error(f"no results under {args.results} for {args.env}")
-    text = markdown(args.env, rl, promp_rows, promp_cost)
+    rel = os.path.relpath(args.assets.resolve(), args.out.resolve().parent)
+    text = markdown(args.env, rl, promp_rows, promp_cost, Path(rel).as_posix())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(f"wrote {args.out}")

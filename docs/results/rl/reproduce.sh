@@ -46,3 +46,19 @@ for s in 0 1 2; do
 done
 
 $PY scripts/compare.py
+
+# FLT-v0 (started in the second session): the ProMP agent and references on the same 30 episodes
+# per release, and SAC + history at 10^5 steps (3 seeds); `compare.py --env` writes its page.
+E=icub_collab_env/FLT-v0
+RF=docs/results/rl/FLT-v0
+mkdir -p runs/promp_flt "$RF/promp"
+$PY scripts/collect_demos.py --env $E --per-task 20 --seed 0 --out runs/promp_flt/demos_FLT --no-progress
+$PY scripts/fit_promps.py runs/promp_flt/demos_FLT --out runs/promp_flt/model_FLT.npz
+$PY scripts/evaluate.py --env $E --agent all --model runs/promp_flt/model_FLT.npz \
+    --episodes 30 --release 0.2,0.3,0.4,0.5,0.6 --seed 100 --json $RF/promp/eval.json --no-progress
+$PY scripts/compare.py --env $E --record-promp-cost runs/promp_flt/demos_FLT runs/promp_flt/model_FLT.npz
+for s in 0 1 2; do
+  $PY scripts/train_rl.py --algo sac --env $E --timesteps 100000 --seed $s \
+      --out "$RF/sac@100000/seed$s" --eval-episodes 30 --no-progress
+done
+$PY scripts/compare.py --env $E --out docs/results_FLT.md --assets assets/FLT

@@ -60,5 +60,7 @@ $PY scripts/compare.py --env $E --record-promp-cost runs/promp_flt/demos_FLT run
 for s in 0 1 2; do
   $PY scripts/train_rl.py --algo sac --env $E --timesteps 100000 --seed $s \
       --out "$RF/sac@100000/seed$s" --eval-episodes 30 --no-progress
+  $PY scripts/train_rl.py --algo ppo --env $E --timesteps 500000 --seed $s \
+      --out "$RF/ppo/seed$s" --eval-episodes 30 --no-progress
 done
 $PY scripts/compare.py --env $E --out docs/results_FLT.md --assets assets/FLT

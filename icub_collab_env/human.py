@@ -376,38 +376,10 @@ class ScriptedHuman:
             + rng.normal(0.0, self.stop_offset_std, 3)
             + rng.normal(0.0, self.scatter_std, 3)
         )
-        start = np.asarray(start, dtype=float).copy()
-        chord = stop - start
-        length = float(np.linalg.norm(chord))
-        axis = chord / max(length, 1e-9)
-        side = rng.normal(size=3)
-        side -= axis * float(side @ axis)
-        side /= max(float(np.linalg.norm(side)), 1e-9)
-        bump = side * length * float(rng.uniform(*self.bump_fraction))
-        if full_demo:
-            t_rel = float("inf")
-        elif release_time is not None:
-            t_rel = float(release_time)
-        else:
-            frac = (
-                float(rng.uniform(*release_range)) if release_fraction is None else release_fraction
-            )
-            t_rel = dwell + float(frac) * duration
-        self.plan_ = HumanPlan(
-            style=style.name,
-            start=start,
-            stop=stop,
-            quat_start=np.asarray(quat_start, dtype=float).copy(),
-            quat_goal=np.asarray(quat_goal, dtype=float).copy(),
-            dwell=dwell,
-            duration=duration,
-            bump=bump,
-            release_time=t_rel,
-            tremor_amp=rng.uniform(0.0, self.tremor_amplitude, 3),
-            tremor_freq=rng.uniform(8.0, 12.0, 3),
-            tremor_phase=rng.uniform(0.0, 2 * np.pi, 3),
-        )
-        return self.plan_
+        return self._finish_plan(
+            rng, style.name, start, stop, quat_start, quat_goal, dwell, duration, None,
+            release_fraction, release_time, full_demo, release_range, 1.0,
+        )  # fmt: skip
 
     def _plan_v1(
         self,
@@ -444,6 +416,34 @@ class ScriptedHuman:
             rho = np.asarray(target.start_corr, dtype=float)
             noise = rho * np.asarray(start_z, dtype=float) + np.sqrt(1.0 - rho**2) * noise
         stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
+        bump_m = None if target is None else target.bump_m
+        return self._finish_plan(
+            rng, style.name, start, stop, quat_start, quat_goal, dwell, duration, bump_m,
+            release_fraction, release_time, full_demo, release_range, style.skew,
+        )  # fmt: skip
+
+    def _finish_plan(
+        self,
+        rng: np.random.Generator,
+        style: str,
+        start: NDArray[np.float64],
+        stop: NDArray[np.float64],
+        quat_start: NDArray[np.float64],
+        quat_goal: NDArray[np.float64],
+        dwell: float,
+        duration: float,
+        bump_m: tuple[float, float] | None,
+        release_fraction: float | None,
+        release_time: float | None,
+        full_demo: bool,
+        release_range: tuple[float, float],
+        skew: float,
+    ) -> HumanPlan:
+        """Path bump, release time and tremor shared by both calibrations; sets ``plan_``.
+
+        ``bump_m`` is the bump amplitude range in metres, or None for ``bump_fraction`` of the
+        start-to-stop distance. The random draws keep the order of calibration v0.
+        """
         start = np.asarray(start, dtype=float).copy()
         chord = stop - start
         length = float(np.linalg.norm(chord))
@@ -451,11 +451,10 @@ class ScriptedHuman:
         side = rng.normal(size=3)
         side -= axis * float(side @ axis)
         side /= max(float(np.linalg.norm(side)), 1e-9)
-        if target is not None:
-            amp = float(rng.uniform(*target.bump_m))
+        if bump_m is not None:
+            bump = side * float(rng.uniform(*bump_m))
         else:
-            amp = length * float(rng.uniform(*self.bump_fraction))
-        bump = side * amp
+            bump = side * length * float(rng.uniform(*self.bump_fraction))
         if full_demo:
             t_rel = float("inf")
         elif release_time is not None:
@@ -466,7 +465,7 @@ class ScriptedHuman:
             )
             t_rel = dwell + float(frac) * duration
         self.plan_ = HumanPlan(
-            style=style.name,
+            style=style,
             start=start,
             stop=stop,
             quat_start=np.asarray(quat_start, dtype=float).copy(),
@@ -478,7 +477,7 @@ class ScriptedHuman:
             tremor_amp=rng.uniform(0.0, self.tremor_amplitude, 3),
             tremor_freq=rng.uniform(8.0, 12.0, 3),
             tremor_phase=rng.uniform(0.0, 2 * np.pi, 3),
-            skew=style.skew,
+            skew=skew,
         )
         return self.plan_
 

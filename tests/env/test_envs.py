@@ -15,6 +15,8 @@ import icub_collab_env
 from icub_collab_env.envs.collab_v0 import ICubCollabEnv
 
 ENV_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
+#: Every registered version (the interface tests run on all of them).
+ALL_IDS = [eid for eid, _, _ in icub_collab_env.ALL_ENV_IDS]
 TERMS = ("reward_distance", "reward_orientation", "reward_ctrl")
 
 
@@ -45,7 +47,7 @@ def test_ids_registered_with_time_limit():
         assert isinstance(spec.entry_point, str)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ALL_IDS)
 def test_gymnasium_check_env(env_id):
     env = make(env_id)
     with warnings.catch_warnings():
@@ -53,7 +55,7 @@ def test_gymnasium_check_env(env_id):
         check_env(env.unwrapped, skip_render_check=True)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ALL_IDS)
 def test_sb3_check_env(env_id):
     sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
     env = make(env_id)
@@ -62,7 +64,7 @@ def test_sb3_check_env(env_id):
         sb3.check_env(env.unwrapped, warn=True)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ALL_IDS)
 def test_same_seed_same_rollout_bit_for_bit(env_id):
     a_obs, a_rew, a_info = rollout(make(env_id), seed=3, n=150)
     b_obs, b_rew, b_info = rollout(make(env_id), seed=3, n=150)
@@ -87,7 +89,7 @@ def test_initial_states_and_plans_vary_across_seeds(env_id):
     assert len(releases) == 12
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ALL_IDS)
 def test_pickle_round_trip_continues_identically(env_id):
     env = make(env_id)
     env.reset(seed=5)

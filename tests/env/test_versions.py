@@ -1,14 +1,12 @@
 """Env versions (issue 3): v0 stays bit for bit, v1 (recalibrated human) conforms like v0."""
 
 import hashlib
-import pickle
 import warnings
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import icub_collab_env
 from icub_collab_env.envs.collab_v0 import ICubCollabEnv
@@ -137,38 +135,6 @@ def test_v0_is_the_default_construction(task):
     for other in outs[1:]:
         assert np.array_equal(outs[0][0], other[0]) and outs[0][1] == other[1]
         assert np.array_equal(outs[0][2], other[2])
-
-
-@pytest.mark.parametrize("env_id", V1_IDS)
-def test_v1_gymnasium_and_sb3_check_env(env_id):
-    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = make(env_id)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped, skip_render_check=True)
-        sb3.check_env(env.unwrapped, warn=True)
-
-
-@pytest.mark.parametrize("env_id", V1_IDS)
-def test_v1_same_seed_same_rollout_and_pickle(env_id):
-    runs = []
-    for _ in range(2):
-        env = make(env_id)
-        env.action_space.seed(0)
-        obs, info = env.reset(seed=3)
-        out = [obs]
-        for _ in range(120):
-            obs, r, *_ = env.step(env.action_space.sample())
-            out.append(obs)
-        runs.append((np.array(out), info["release_time"], env))
-    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1] == runs[1][1]
-    env = runs[0][2]
-    clone = pickle.loads(pickle.dumps(env))
-    for _ in range(60):
-        a = env.action_space.sample()
-        o1, r1, *_ = env.step(a)
-        o2, r2, *_ = clone.step(a)
-        assert np.array_equal(o1, o2) and r1 == r2
 
 
 @pytest.mark.parametrize("env_id", V1_IDS)

@@ -78,6 +78,17 @@ class RBFBasis:
         spacing = 1.0 / (m - 1)
         return 0.5 * spacing**2
 
+    def _exp_is_safe(self, z: NDArray[np.float64]) -> bool:
+        """Whether ``exp`` of the raw logits cannot underflow to zero for every basis at once.
+
+        Within one unit of the centres the nearest logit stays above -1/(2h) > -700; elsewhere
+        the evaluation subtracts the largest logit first.
+        """
+        c = self.centers
+        return not z.size or (
+            0.5 / self.h < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0
+        )
+
     def __call__(self, z: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the normalised basis.
 
@@ -97,11 +108,7 @@ class RBFBasis:
         # Equation (2) of [1]: psi_i(z) = exp(-(z - c_i)^2 / (2h)), normalised over i.
         logits = d * d
         logits *= -0.5 / self.h
-        # Within one unit of the centres the nearest logit stays above -1/(2h) > -700, so
-        # exp cannot underflow to zero for every basis; elsewhere subtract the max first.
-        if z.size and not (
-            0.5 / self.h < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0
-        ):
+        if not self._exp_is_safe(z):
             logits -= logits.max(axis=-1, keepdims=True)
         psi = np.exp(logits, out=logits)
         psi /= psi.sum(axis=-1, keepdims=True)
@@ -132,7 +139,7 @@ class RBFBasis:
         z = np.asarray(z, dtype=float)
         c = self.centers
         a = 0.5 / self.h
-        if z.size and not (a < 700.0 and z.min() >= c[0] - 1.0 and z.max() <= c[-1] + 1.0):
+        if not self._exp_is_safe(z):
             phit = np.swapaxes(self(z), -1, -2)
             if out is None:
                 return phit

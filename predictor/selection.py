@@ -14,12 +14,38 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .promp import NotFittedError
 from .recognition import IntentionModel, Prediction, Recognition
 
 __all__ = ["SelectedModel", "cross_validate", "inner_posteriors"]
+
+
+def observed_counts(
+    t: NDArray[np.float64], fractions: Sequence[float], windows: Sequence[float]
+) -> list[int]:
+    """Observed sample counts of one demonstration for the fractions and time windows.
+
+    Counts that leave fewer than two samples to predict are dropped; the others are at least 2.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Time stamps of the demonstration.
+    fractions : sequence of float
+        Observed fractions of its samples.
+    windows : sequence of float
+        Observed time windows (s) from its first sample.
+
+    Returns
+    -------
+    list of int
+    """
+    n = len(t)
+    ks = [int(round(p * n)) for p in fractions]
+    ks += [int(np.searchsorted(t - t[0], w, side="right")) for w in windows]
+    return [max(k, 2) for k in ks if k < n - 1]
 
 
 def _resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
@@ -83,13 +109,7 @@ def cross_validate(
             for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
                 if g != f:
                     continue
-                n = len(t)
-                ks = [int(round(p * n)) for p in fractions]
-                ks += [int(np.searchsorted(t - t[0], w, side="right")) for w in windows]
-                for n_obs in ks:
-                    if n_obs >= n - 1:
-                        continue
-                    n_obs = max(n_obs, 2)
+                for n_obs in observed_counts(t, fractions, windows):
                     if with_rmse:
                         pred = model.predict(t[:n_obs], y[:n_obs])
                         rec = pred.recognition
@@ -149,13 +169,7 @@ def inner_posteriors(
             for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
                 if g != f:
                     continue
-                n = len(t)
-                ks = [int(round(p * n)) for p in fractions]
-                ks += [int(np.searchsorted(t - t[0], w, side="right")) for w in windows]
-                for n_obs in ks:
-                    if n_obs >= n - 1:
-                        continue
-                    n_obs = max(n_obs, 2)
+                for n_obs in observed_counts(t, fractions, windows):
                     posts.append([m.recognise(t[:n_obs], y[:n_obs]).posterior for m in models])
                     truth.append(ki)
     return np.asarray(posts), np.asarray(truth, dtype=int)

@@ -20,10 +20,16 @@ ENV_IDS_V1: tuple[tuple[str, str, int], ...] = tuple(
     (env_id.replace("-v0", "-v1"), task, steps) for env_id, task, steps in ENV_IDS
 )
 
-#: Every registered id, v0 then v1.
-ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1
+#: Registered v2 ids (human calibration v2: recorded path shapes and speed profiles), same
+#: tasks and limits: (id, task, max_episode_steps).
+ENV_IDS_V2: tuple[tuple[str, str, int], ...] = tuple(
+    (env_id.replace("-v0", "-v2"), task, steps) for env_id, task, steps in ENV_IDS
+)
 
-for _ids, _calibration in ((ENV_IDS, "v0"), (ENV_IDS_V1, "v1")):
+#: Every registered id, v0, v1 then v2.
+ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1 + ENV_IDS_V2
+
+for _ids, _calibration in ((ENV_IDS, "v0"), (ENV_IDS_V1, "v1"), (ENV_IDS_V2, "v2")):
     for _env_id, _task, _steps in _ids:
         if _env_id not in registry:
             _kwargs = {"task": _task}

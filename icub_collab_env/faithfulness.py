@@ -97,7 +97,12 @@ def ik_reach(
 
 
 def simulate_demos(
-    env_id: str, n_per_target: int, seed: int = 0, progress: bool = False
+    env_id: str,
+    n_per_target: int,
+    seed: int = 0,
+    progress: bool = False,
+    style: str | None = None,
+    env: gym.Env | None = None,
 ) -> list[dict[str, Any]]:
     """Run full guided demonstrations (the person never lets go) and return their traces.
 
@@ -111,6 +116,11 @@ def simulate_demos(
         Seed of the first episode; episode ``k`` uses ``seed + k``.
     progress : bool
         Show a tqdm progress bar.
+    style : str, optional
+        Person style of every demonstration (default: drawn by the env).
+    env : gymnasium.Env, optional
+        An env of ``env_id`` to use instead of a new one (left open), e.g. with modified
+        person styles.
 
     Returns
     -------
@@ -120,7 +130,9 @@ def simulate_demos(
         ``human_wrench`` (n, 6: the person's force and torque at the palm during the step that
         led to the sample), ``stop_point`` (3,), ``seed``, ``style``.
     """
-    env = gym.make(env_id)
+    own = env is None
+    if own:
+        env = gym.make(env_id)
     u = env.unwrapped
     n_targets = len(u.task_spec.target_names)
     jobs = [(t, k) for t in range(n_targets) for k in range(n_per_target)]
@@ -130,7 +142,10 @@ def simulate_demos(
         jobs = tqdm(jobs, desc=env_id.split("/")[-1], unit="demo")
     out = []
     for i, (target, _) in enumerate(jobs):
-        _, info = env.reset(seed=seed + i, options={"target": target, "full_demo": True})
+        opts: dict[str, Any] = {"target": target, "full_demo": True}
+        if style is not None:
+            opts["style"] = style
+        _, info = env.reset(seed=seed + i, options=opts)
         rows: dict[str, list] = {k: [] for k in ("time", "hand", "quat", "wrench", "qpos")}
         rows["qvel"], rows["human_wrench"] = [], []
 
@@ -160,7 +175,8 @@ def simulate_demos(
             seed=seed + i,
         )
         out.append(demo)
-    env.close()
+    if own:
+        env.close()
     return out
 
 
@@ -296,7 +312,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--n", type=int, default=20, help="simulated demos per target")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--version", default="v0", help="env version to simulate: v0 or v1 (default v0)"
+        "--version", default="v0", help="env version to simulate: v0, v1 or v2 (default v0)"
     )
     parser.add_argument("--skip-ik", action="store_true")
     parser.add_argument("--json", help="also write the figures to this file")

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
+from scipy.special import betainc as _betainc
+from scipy.special import betaln as _betaln
 
 from icub_collab_env.robot import quat_error
 
@@ -48,6 +50,9 @@ class PersonStyle:
         Calibration v1 only: exponent ``k`` of the phase warp of :func:`skewed_phase` (1 is the
         plain minimum-jerk profile; larger values move the velocity peak earlier and lengthen
         the final approach).
+    profile : tuple of float, optional
+        Calibration v2 only: shape parameters ``(a, b)`` of the speed profile of
+        :func:`beta_phase` (``(3, 3)`` is minimum jerk; ``a < b`` peaks early).
     """
 
     name: str
@@ -57,6 +62,7 @@ class PersonStyle:
     reference_m: float = 0.15
     log_std: float | None = None
     skew: float = 1.0
+    profile: tuple[float, float] | None = None
 
 
 #: Styles fitted to the four people of the ``heights`` recordings (total durations about 0.8,
@@ -104,6 +110,14 @@ class TargetHuman:
         Per-axis correlation of the stopping point with the start point (the recorded start and
         end points of a person move together, 0-0.8 per axis, which keeps the path lengths as
         narrow as recorded); the stopping point keeps its std ``end_std``.
+    path_mean : tuple of tuple of float, optional
+        Calibration v2 only: the class's mean path shape, the root-frame deviations (m) from
+        the straight start-stop line carried by ``sin(pi s)`` and ``sin(2 pi s)`` along the
+        phase s (least-squares fit of every recorded demonstration of the class, averaged);
+        replaces v1's randomly oriented bump of ``bump_m``.
+    path_std : tuple of tuple of float, optional
+        Calibration v2 only: the per-axis std (m) of the same two coefficients over the
+        recorded demonstrations of the class; each episode draws its own around the mean.
     """
 
     end_std: tuple[float, float, float]
@@ -111,13 +125,62 @@ class TargetHuman:
     duration_scale: float = 1.0
     dwell_offset_s: float = 0.0
     start_corr: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    path_mean: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    path_std: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
+
+#: Styles of calibration v2: the durations and dwell of v1, with speed profiles
+#: (:func:`beta_phase`) fitted to the recorded progress along the path of the person each style
+#: stands for (``fast``: oriane, ``steady``: vassilis, ``careful``: thomas, ``slow``: rituraj,
+#: ``brisk``: the FLT sessions), matching the times at which 10, 50 and 90 % of the way are
+#: covered, and the median movement durations rescaled to the recorded movement times
+#: (``scripts/fit_human_v2.py``, ``docs/results/env/human_v2_fit.json``; ``a, b >= 2`` so that
+#: the acceleration stays finite at both ends). ``slow`` has a log std of 0.17 (v1: 0.18) and a
+#: planned dwell of 0.05-0.15 s (v1: 0.08-0.18): its longer, gentler v2 start delays the 5 mm
+#: onset (fitted dwell 0.39 s against 0.35 recorded), and the longest middle-height
+#: demonstration and dwell would otherwise exceed the recorded ones (3.48 s, 0.42 s).
+STYLES_V2: dict[str, PersonStyle] = {
+    "fast": PersonStyle("fast", 0.612, (0.04, 0.12), 0.2, log_std=0.06, profile=(2.5, 2.0)),
+    "steady": PersonStyle("steady", 1.179, (0.05, 0.2), log_std=0.12, profile=(2.5, 2.5)),
+    "careful": PersonStyle("careful", 1.214, (0.03, 0.15), log_std=0.15, profile=(2.0, 3.0)),
+    "slow": PersonStyle("slow", 2.249, (0.05, 0.15), log_std=0.17, profile=(2.5, 4.0)),
+    "brisk": PersonStyle("brisk", 0.724, (0.0, 0.08), 0.5, log_std=0.08, profile=(2.5, 2.0)),
+}
 
 #: Calibrations: the styles each one draws from and its ``ScriptedHuman`` defaults.
 CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, object]]] = {
     "v0": (STYLES, {}),
     "v1": (STYLES_V1, {"damping": 40.0, "tremor_amplitude": 0.0001}),
+    "v2": (STYLES_V2, {"damping": 40.0, "tremor_amplitude": 0.0001}),
 }
+
+
+def beta_phase(tau: float, a: float, b: float) -> tuple[float, float]:
+    """Phase of a Beta(a, b) speed profile (its regularised incomplete beta function).
+
+    The minimum-jerk phase ``10 tau^3 - 15 tau^4 + 6 tau^5`` is the Beta(3, 3) case; ``a < b``
+    moves the speed peak (the mode ``(a - 1) / (a + b - 2)``) earlier and lengthens the final
+    approach, ``a`` sets how abruptly the hand starts.
+
+    Parameters
+    ----------
+    tau : float
+        Normalised time in [0, 1] (clipped).
+    a, b : float
+        Shape parameters (> 1, so that the speed starts and ends at zero).
+
+    Returns
+    -------
+    s : float
+        Phase in [0, 1].
+    ds : float
+        ``ds/dtau``, the Beta(a, b) density at ``tau``.
+    """
+    tau = min(max(tau, 0.0), 1.0)
+    s = float(_betainc(a, b, tau))
+    if tau <= 0.0 or tau >= 1.0:
+        return s, 0.0
+    return s, float(np.exp((a - 1.0) * np.log(tau) + (b - 1.0) * np.log1p(-tau) - _betaln(a, b)))
 
 
 def skewed_phase(tau: float, k: float) -> tuple[float, float]:
@@ -194,6 +257,11 @@ class HumanPlan:
         Per-axis tremor amplitude (m), frequency (Hz) and phase (rad).
     skew : float
         Phase warp exponent of :func:`skewed_phase` (1: minimum jerk, as in calibration v0).
+    profile : tuple of float, optional
+        Calibration v2: ``(a, b)`` of :func:`beta_phase`, which then replaces ``skew``.
+    bump2 : numpy.ndarray, shape (3,), optional
+        Calibration v2: deviation (m) carried by ``sin(2 pi s)``, added to the ``sin(pi s)`` of
+        ``bump``.
     """
 
     style: str
@@ -209,6 +277,8 @@ class HumanPlan:
     tremor_freq: NDArray[np.float64]
     tremor_phase: NDArray[np.float64]
     skew: float = 1.0
+    profile: tuple[float, float] | None = None
+    bump2: NDArray[np.float64] | None = None
 
     @property
     def end_time(self) -> float:
@@ -396,7 +466,11 @@ class ScriptedHuman:
         target: TargetHuman | None,
         start_z: NDArray[np.float64] | None,
     ) -> HumanPlan:
-        """Calibration v1 of :meth:`plan` (same arguments)."""
+        """Calibrations v1 and v2 of :meth:`plan` (same arguments).
+
+        v2 draws the same quantities in the same order, except that the path shape comes from
+        ``target.path_mean`` / ``path_std`` and the speed profile from the style's ``profile``.
+        """
         style = self.styles[styles[int(rng.integers(len(styles)))]]
         dwell = float(rng.uniform(*style.dwell_s))
         nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
@@ -417,9 +491,14 @@ class ScriptedHuman:
             noise = rho * np.asarray(start_z, dtype=float) + np.sqrt(1.0 - rho**2) * noise
         stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
         bump_m = None if target is None else target.bump_m
+        shape = None
+        if self.calibration == "v2" and target is not None and target.path_mean is not None:
+            mean, std = np.asarray(target.path_mean), np.asarray(target.path_std)
+            shape = mean + std * rng.normal(0.0, 1.0, mean.shape)  # (2, 3)
         return self._finish_plan(
             rng, style.name, start, stop, quat_start, quat_goal, dwell, duration, bump_m,
             release_fraction, release_time, full_demo, release_range, style.skew,
+            shape, style.profile if self.calibration == "v2" else None,
         )  # fmt: skip
 
     def _finish_plan(
@@ -438,23 +517,31 @@ class ScriptedHuman:
         full_demo: bool,
         release_range: tuple[float, float],
         skew: float,
+        shape: NDArray[np.float64] | None = None,
+        profile: tuple[float, float] | None = None,
     ) -> HumanPlan:
-        """Path bump, release time and tremor shared by both calibrations; sets ``plan_``.
+        """Path bump, release time and tremor shared by the calibrations; sets ``plan_``.
 
         ``bump_m`` is the bump amplitude range in metres, or None for ``bump_fraction`` of the
-        start-to-stop distance. The random draws keep the order of calibration v0.
+        start-to-stop distance. ``shape`` (2, 3), when given (v2), is the drawn path shape
+        (``sin(pi s)`` and ``sin(2 pi s)`` deviations) and replaces the random bump. The random
+        draws keep the order of calibration v0.
         """
         start = np.asarray(start, dtype=float).copy()
-        chord = stop - start
-        length = float(np.linalg.norm(chord))
-        axis = chord / max(length, 1e-9)
-        side = rng.normal(size=3)
-        side -= axis * float(side @ axis)
-        side /= max(float(np.linalg.norm(side)), 1e-9)
-        if bump_m is not None:
-            bump = side * float(rng.uniform(*bump_m))
+        bump2 = None
+        if shape is not None:
+            bump, bump2 = np.array(shape[0], dtype=float), np.array(shape[1], dtype=float)
         else:
-            bump = side * length * float(rng.uniform(*self.bump_fraction))
+            chord = stop - start
+            length = float(np.linalg.norm(chord))
+            axis = chord / max(length, 1e-9)
+            side = rng.normal(size=3)
+            side -= axis * float(side @ axis)
+            side /= max(float(np.linalg.norm(side)), 1e-9)
+            if bump_m is not None:
+                bump = side * float(rng.uniform(*bump_m))
+            else:
+                bump = side * length * float(rng.uniform(*self.bump_fraction))
         if full_demo:
             t_rel = float("inf")
         elif release_time is not None:
@@ -478,6 +565,8 @@ class ScriptedHuman:
             tremor_freq=rng.uniform(8.0, 12.0, 3),
             tremor_phase=rng.uniform(0.0, 2 * np.pi, 3),
             skew=skew,
+            profile=profile,
+            bump2=bump2,
         )
         return self.plan_
 
@@ -513,11 +602,17 @@ class ScriptedHuman:
         """
         p = self.plan_
         tau = (t - p.dwell) / p.duration
-        s, ds = min_jerk(tau) if p.skew == 1.0 else skewed_phase(tau, p.skew)
+        if p.profile is not None:
+            s, ds = beta_phase(tau, *p.profile)
+        else:
+            s, ds = min_jerk(tau) if p.skew == 1.0 else skewed_phase(tau, p.skew)
         ds = ds / p.duration if 0.0 < tau < 1.0 else 0.0
-        # Curved path: straight line plus a half-sine bump along the phase.
+        # Curved path: straight line plus a half-sine bump along the phase (v2: and a full sine).
         pos = p.start + s * (p.stop - p.start) + np.sin(np.pi * s) * p.bump
         vel = ds * ((p.stop - p.start) + np.pi * np.cos(np.pi * s) * p.bump)
+        if p.bump2 is not None:
+            pos = pos + np.sin(2 * np.pi * s) * p.bump2
+            vel = vel + ds * 2 * np.pi * np.cos(2 * np.pi * s) * p.bump2
         w = 2 * np.pi * p.tremor_freq
         pos = pos + p.tremor_amp * np.sin(w * t + p.tremor_phase)
         vel = vel + p.tremor_amp * w * np.cos(w * t + p.tremor_phase)

@@ -89,6 +89,75 @@ def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, f
     }
 
 
+#: Fractions of the way (progress along the start-end chord) whose times :func:`progress_times`
+#: reports.
+PROGRESS_LEVELS = (0.1, 0.5, 0.9)
+
+
+def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, float]:
+    """When the hand covers 10, 50 and 90 % of the way, as fractions of its movement time.
+
+    The movement time runs from the end of the initial dwell (the hand ``DWELL_THRESHOLD`` away
+    from its start) to the last sample; the progress is the projection of the displacement on
+    the start-end chord, over the chord length. This is the speed profile a recogniser sees:
+    the recorded slow person covers half the way in the first 27-30 % of the movement time,
+    a minimum-jerk person at about 40 % of it (after the 0.1 s settle of a demonstration).
+
+    Parameters
+    ----------
+    hand : numpy.ndarray, shape (n_samples, 3)
+        Hand positions (m), sampled every ``dt``.
+    dt : float
+        Sampling period (s).
+
+    Returns
+    -------
+    dict
+        ``movement_s`` and ``progress_10``, ``progress_50``, ``progress_90`` (fractions in
+        [0, 1]; 1 when a level is never reached).
+    """
+    hand = np.asarray(hand, dtype=float)
+    disp = hand - hand[0]
+    moved = np.nonzero(np.linalg.norm(disp, axis=1) > DWELL_THRESHOLD)[0]
+    onset = int(moved[0]) if moved.size else len(hand) - 1
+    span = max(len(hand) - 1 - onset, 1)
+    chord = disp[-1]
+    progress = disp @ chord / max(float(chord @ chord), 1e-18)
+    out = {"movement_s": (len(hand) - 1 - onset) * dt}
+    for q in PROGRESS_LEVELS:
+        hit = np.nonzero(progress >= q)[0]
+        k = int(hit[0]) if hit.size else len(hand) - 1
+        out[f"progress_{int(round(q * 100))}"] = max(k - onset, 0) / span
+    return out
+
+
+def path_shape(hand: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Least-squares path shape: deviations carried by ``sin(pi u)`` and ``sin(2 pi u)``.
+
+    The deviation of every sample from the straight start-end line, as a function of its
+    progress u along that line (clipped to [0, 1]), fitted by two half-wave harmonics per axis
+    (the path model of the scripted person, calibration v2).
+
+    Parameters
+    ----------
+    hand : numpy.ndarray, shape (n_samples, 3)
+        Hand positions (m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2, 3)
+        Root-frame coefficients (m) of ``sin(pi u)`` (row 0) and ``sin(2 pi u)`` (row 1).
+    """
+    hand = np.asarray(hand, dtype=float)
+    disp = hand - hand[0]
+    chord = disp[-1]
+    u = disp @ chord / max(float(chord @ chord), 1e-18)
+    dev = disp - u[:, None] * chord
+    u = np.clip(u, 0.0, 1.0)
+    basis = np.stack([np.sin(np.pi * u), np.sin(2 * np.pi * u)], axis=1)
+    return np.linalg.lstsq(basis, dev, rcond=None)[0]
+
+
 def summarise(trajectories: Iterable[NDArray[np.float64]], dt: float = 0.01) -> dict[str, float]:
     """Summarise a set of trajectories of one class.
 

@@ -55,7 +55,8 @@ class TaskSpec:
         Whether orientation is observed, commanded and needed for success.
     human_v1 : tuple of TargetHuman, optional
         Per target, the person's end-point scatter, path bump and duration factor of human
-        calibration v1, fitted to the recorded class (``sorting`` reuses FLT front and left).
+        calibrations v1 and v2 (v2 also its path shape), fitted to the recorded class
+        (``sorting`` reuses FLT front and left).
     """
 
     name: str
@@ -107,11 +108,24 @@ _FIXED = tuple(float(v) for v in FIXED_QUAT)
 
 #: Human calibration v1 of the FLT targets (front, left, top): recorded per-axis end-point std,
 #: bump range and duration factor.
+#: The path shapes (``path_mean``, ``path_std``) are used by calibration v2 only.
 _FLT_V1 = (
-    TargetHuman((0.0091, 0.0118, 0.0067), (0.003, 0.015), 1.0, 0.04, (0.30, 0.25, 0.18)),
-    TargetHuman((0.0163, 0.0099, 0.0100), (0.012, 0.025), 1.03, 0.0, (0.49, 0.0, 0.02)),
-    TargetHuman((0.0117, 0.0056, 0.0079), (0.000, 0.008), 0.92, 0.0, (0.83, 0.38, 0.31)),
-)
+    TargetHuman(
+        (0.0091, 0.0118, 0.0067), (0.003, 0.015), 1.0, 0.04, (0.30, 0.25, 0.18),
+        path_mean=((-0.0014, 0.0023, 0.0037), (0.0003, -0.0004, -0.0004)),
+        path_std=((0.0065, 0.0057, 0.0049), (0.0013, 0.0016, 0.0022)),
+    ),
+    TargetHuman(
+        (0.0163, 0.0099, 0.0100), (0.012, 0.025), 1.03, 0.0, (0.49, 0.0, 0.02),
+        path_mean=((0.0048, -0.0032, -0.0186), (-0.0044, 0.0010, 0.0043)),
+        path_std=((0.0068, 0.0015, 0.0064), (0.0016, 0.0006, 0.0019)),
+    ),
+    TargetHuman(
+        (0.0117, 0.0056, 0.0079), (0.000, 0.008), 0.92, 0.0, (0.83, 0.38, 0.31),
+        path_mean=((-0.0074, -0.0048, -0.0011), (-0.0013, -0.0013, -0.0002)),
+        path_std=((0.0028, 0.0049, 0.0005), (0.0010, 0.0015, 0.0002)),
+    ),
+)  # fmt: skip
 
 TASKS: dict[str, TaskSpec] = {
     "heights": TaskSpec(
@@ -125,12 +139,31 @@ TASKS: dict[str, TaskSpec] = {
         styles=("fast", "steady", "careful", "slow"),
         start_std=(0.0099, 0.0055, 0.0055),
         human_v1=(
-            TargetHuman((0.0078, 0.0065, 0.0143), (0.016, 0.034), 1.0, 0.06, (0.66, 0.42, 0.43)),
-            TargetHuman((0.0097, 0.0077, 0.0075), (0.012, 0.035), start_corr=(0.08, 0.0, 0.53)),
             TargetHuman(
-                (0.0125, 0.0079, 0.0062), (0.025, 0.055), 1.05, start_corr=(0.59, 0.17, 0.16)
+                (0.0078, 0.0065, 0.0143),
+                (0.016, 0.034),
+                1.0,
+                0.06,
+                (0.66, 0.42, 0.43),
+                path_mean=((0.0031, 0.0114, 0.0158), (-0.0004, -0.0037, -0.0025)),
+                path_std=((0.0035, 0.0073, 0.0082), (0.0023, 0.0032, 0.0045)),
             ),
-        ),
+            TargetHuman(
+                (0.0097, 0.0077, 0.0075),
+                (0.012, 0.035),
+                start_corr=(0.08, 0.0, 0.53),
+                path_mean=((0.0015, 0.0064, 0.0007), (-0.0033, -0.0060, -0.0013)),
+                path_std=((0.0069, 0.0139, 0.0029), (0.0035, 0.0057, 0.0014)),
+            ),
+            TargetHuman(
+                (0.0125, 0.0079, 0.0062),
+                (0.025, 0.055),
+                1.05,
+                start_corr=(0.59, 0.17, 0.16),
+                path_mean=((-0.0033, 0.0003, -0.0007), (-0.0053, -0.0045, -0.0010)),
+                path_std=((0.0076, 0.0080, 0.0017), (0.0043, 0.0058, 0.0009)),
+            ),
+        ),  # fmt: skip
     ),
     "FLT": TaskSpec(
         name="FLT",

@@ -193,7 +193,8 @@ class ICubCollabEnv(gym.Env):
     `ScriptedHuman` parameters (stiffness, damping, saturation, offsets, bump, tremor). The
     figures above are calibration v0; the v1 ids use `human_calibration="v1"` (Version History),
     where the per-target scatter and bump of `TaskSpec.human_v1` replace the offsets and the
-    bump fraction.
+    bump fraction, and the v2 ids `human_calibration="v2"`, which adds the recorded speed
+    profiles and path shapes.
 
     ## Rewards
 
@@ -248,7 +249,7 @@ class ICubCollabEnv(gym.Env):
     | `release_range` | tuple | `(0.2, 0.6)` | default release fractions |
     | `reset_noise_scale` | float | `0.01` | rad |
     | `human_kwargs` | dict or None | `None` | passed to `ScriptedHuman` |
-    | `human_calibration` | str | `"v0"` | `"v0"` or `"v1"` (see Version History) |
+    | `human_calibration` | str | `"v0"` | `"v0"`, `"v1"` or `"v2"` (see Version History) |
     | `width` | int | `640` | render width |
     | `height` | int | `480` | render height |
     | `camera_name` | str | `"side"` | render camera |
@@ -263,6 +264,28 @@ class ICubCollabEnv(gym.Env):
 
     ## Version History
 
+    - v2 (`Heights-v2`, `FLT-v2`, `Sorting-v2`; `human_calibration="v2"`): the v1 person with the
+      speed profile and the path shape refitted to what a recogniser sees in the first 20-40 %
+      of a recording. Everything else (durations, dwell, stopping point, robot, spaces, reward,
+      time limits) is v1's, and the same seed draws the same style, dwell quantile and stopping
+      point as v1. What changed, and why:
+      - speed profile: a Beta(a, b) profile per style (`human.beta_phase`; minimum jerk is
+        (3, 3)), fitted with `scripts/fit_human_v2.py` to the times at which the recorded person
+        the style stands for covers 10, 50 and 90 % of the way and to their initial dwell. v1's
+        warp covered half the way too early for the slower people (17-19 % of the movement time
+        against 27-30 % recorded), so at a 30 % observation v1 bottom and top demonstrations
+        had covered twice the recorded share of the path;
+      - path shape: the class's mean recorded deviation from the straight line, two harmonics
+        per axis with their recorded spread (`TargetHuman.path_mean`, `path_std`; heights
+        bottom first rises about 1.6 cm and bends 1.1 cm to the right, FLT left dips 1.9 cm),
+        instead of v1's randomly oriented bump, whose mean shape is zero, so that the early
+        direction of motion is the recorded one (heights bottom 40-50° above the horizontal at
+        20-30 % of the recording, as recorded, against 2-14° in v1);
+      - `slow`: log std 0.17, planned dwell 0.05-0.15 s (its gentler start delays the onset);
+      - measured effect (`docs/env.md`, "v2"): ProMPs learned from the recorded people succeed
+        in 62 / 73 % of Heights-v2 episodes at 30 / 40 % release (v1 47 / 58 %, v0 58 / 64 %),
+        and ProMPs learned in Heights-v2 recognise the recorded people in 56 / 70 % of cases
+        (v1 44 / 67 %, v0 56 / 73 %).
     - v1 (`Heights-v1`, `FLT-v1`, `Sorting-v1`; `human_calibration="v1"`): the scripted person
       refitted to the recorded 2017 demonstrations, so that the durations, path lengths, initial
       dwell and end-point scatter of simulated full demonstrations lie within the recorded

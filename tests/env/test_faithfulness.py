@@ -5,7 +5,7 @@ import pytest
 
 import icub_collab_env
 from icub_collab_env import faithfulness as F
-from icub_collab_env.records import load_class, summarise
+from icub_collab_env.records import load_class, path_shape, progress_times, summarise
 
 pytestmark = pytest.mark.seed_data
 
@@ -62,29 +62,97 @@ def test_full_demos_end_within_3cm_many_episodes(env_id):
     assert np.mean(errs < 0.03) >= 0.95
 
 
-#: Relative tolerance on the extremes of the v1 path lengths only. The recorded FLT left and top
-#: path ranges (3.7 and 3.1 cm) are narrower than their spread suggests (std 1.1 cm); the
-#: simulated std matches (0.8-1.4 cm), so a 20-sample block can exceed them by a few mm.
-PATH_EXTREME_TOL = 0.05
+#: Relative tolerance on the extremes of the path lengths only, per version and task. The
+#: recorded FLT left and top path ranges (3.7 and 3.1 cm) are narrower than their spread
+#: suggests (std 1.1 cm); the simulated std matches (0.8-1.4 cm), so a 20-sample block can
+#: exceed them by a few mm. v2 draws the recorded mean path shapes instead of v1's wide random
+#: bumps: its heights/bottom minimum is 6.2 cm against 6.9 recorded on this seed block (6.8 on
+#: seeds 1000..), its FLT/left maximum 23.4 against 22.2 (docs/env.md).
+PATH_EXTREME_TOL = {("v1", "FLT"): 0.05, ("v2", "FLT"): 0.06, ("v2", "heights"): 0.11}
+
+#: Absolute tolerance (s) on the extremes of the initial dwell, per version: the v2 middle-height
+#: maximum is 0.45 s against 0.42 recorded on this seed block (0.41 on seeds 1000..).
+DWELL_EXTREME_TOL = {"v2": 0.04}
 
 
-@pytest.fixture(scope="module")
-def v1_comparison(seed_data):
-    return F.compare(seed_data, n_per_target=20, seed=0, version="v1")
+@pytest.fixture(scope="module", params=["v1", "v2"])
+def refitted_comparison(request, seed_data):
+    version = request.param
+    return version, F.compare(seed_data, n_per_target=20, seed=0, version=version)
 
 
 @pytest.mark.parametrize("task", ["heights", "FLT"])
-def test_v1_statistics_within_recorded_ranges(v1_comparison, task):
-    for cls, res in v1_comparison[task].items():
+def test_refitted_statistics_within_recorded_ranges(refitted_comparison, task):
+    version, comparison = refitted_comparison
+    for cls, res in comparison[task].items():
         rec, sim = res["recorded"], res["simulated"]
         assert sim["n"] == 20
         for key in ("duration_s", "path_length_m", "dwell_s"):
             lo, hi, med = rec[f"{key}_min"], rec[f"{key}_max"], rec[f"{key}_median"]
-            tol = PATH_EXTREME_TOL if key == "path_length_m" and task == "FLT" else 0.0
-            where = f"{task}/{cls} {key}"
-            assert lo * (1 - tol) - 1e-9 <= sim[f"{key}_min"], where
-            assert sim[f"{key}_max"] <= hi * (1 + tol) + 1e-9, where
+            tol = PATH_EXTREME_TOL.get((version, task), 0.0) if key == "path_length_m" else 0.0
+            slack = DWELL_EXTREME_TOL.get(version, 0.0) if key == "dwell_s" else 0.0
+            where = f"{version} {task}/{cls} {key}"
+            assert lo * (1 - tol) - slack - 1e-9 <= sim[f"{key}_min"], where
+            assert sim[f"{key}_max"] <= hi * (1 + tol) + slack + 1e-9, where
             assert lo <= sim[f"{key}_median"] <= hi, where
             assert abs(sim[f"{key}_median"] - med) <= 0.25 * med, where
         assert abs(sim["end_std_m"] - rec["end_std_m"]) <= 0.003, f"{task}/{cls} end std"
         assert res["stop_error_within_3cm"] >= 0.95
+
+
+def _reach(shape=None, dwell=20, n=150):
+    """A minimum-jerk straight reach with a given path shape, after a dwell (100 Hz)."""
+    shape = np.zeros((2, 3)) if shape is None else shape
+    tau = np.linspace(0.0, 1.0, n)
+    s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    chord = np.array([-0.05, 0.0, 0.2])
+    hand = s[:, None] * chord + np.sin(np.pi * s)[:, None] * shape[0]
+    hand = hand + np.sin(2 * np.pi * s)[:, None] * shape[1]
+    return np.concatenate([np.zeros((dwell, 3)), hand])
+
+
+def test_path_shape_recovers_the_harmonics():
+    assert np.abs(path_shape(_reach())).max() < 1e-12
+    # a deviation orthogonal to the chord is recovered (the chord-parallel part is progress)
+    shape = np.array([[0.008, 0.012, 0.002], [-0.003, 0.004, -0.00075]])
+    np.testing.assert_allclose(path_shape(_reach(shape)), shape, atol=2e-4)
+
+
+def test_progress_times_of_a_minimum_jerk_reach():
+    out = progress_times(_reach(dwell=20, n=201))
+    # the 5 mm onset comes about 0.3 s into the 2 s minimum-jerk movement (2.4 % of the way),
+    # so the movement time is shorter and the half-way point earlier than half of it
+    assert 1.6 < out["movement_s"] < 1.8
+    assert 0.35 < out["progress_50"] < 0.45
+    assert out["progress_10"] < out["progress_50"] < out["progress_90"] < 1.0
+    still = progress_times(np.zeros((30, 3)))
+    assert still["movement_s"] == 0.0
+
+
+def _shape_and_timing(trajs):
+    shapes = np.array([path_shape(t) for t in trajs])
+    p50 = np.median([progress_times(t)["progress_50"] for t in trajs])
+    return shapes.mean(axis=0), float(p50)
+
+
+@pytest.mark.parametrize("task", ["heights", "FLT"])
+def test_v2_shapes_and_speed_profiles_follow_the_recordings(seed_data, task):
+    """v2 reproduces the recorded mean path shape and half-way time per class; v1 does not."""
+    ids = {"heights": "icub_collab_env/Heights-v{}", "FLT": "icub_collab_env/FLT-v{}"}[task]
+    sims = {v: F.simulate_demos(ids.format(v), n_per_target=12, seed=500) for v in (1, 2)}
+    worst, timing = {1: 0.0, 2: 0.0}, {1: [], 2: []}
+    for idx, cls in enumerate(F.RECORDED_TASKS[task][1]):
+        rec_shape, rec_p50 = _shape_and_timing(load_class(seed_data / task / cls))
+        for v, demos in sims.items():
+            shape, p50 = _shape_and_timing([d["hand"] for d in demos if d["target_index"] == idx])
+            err = float(np.abs(shape[0] - rec_shape[0]).max())
+            worst[v] = max(worst[v], err)
+            timing[v].append(abs(p50 - rec_p50))
+            if v == 2:
+                assert err < 0.006, (cls, shape[0], rec_shape[0])
+                # one profile per person, fitted on all its classes
+                assert abs(p50 - rec_p50) < 0.12, (cls, p50, rec_p50)
+    # negative controls: v1's randomly oriented bumps have no mean shape, and its profiles
+    # cover half the way earlier than the recorded people
+    assert worst[1] > 0.006 > worst[2]
+    assert np.mean(timing[2]) < 0.07 and np.mean(timing[2]) < np.mean(timing[1])

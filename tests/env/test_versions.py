@@ -1,4 +1,4 @@
-"""Env versions (issue 3): v0 stays bit for bit, v1 (recalibrated human) conforms like v0."""
+"""Env versions (issue 3): v0 and v1 stay bit for bit, v1 and v2 (refitted humans) conform."""
 
 import hashlib
 import warnings
@@ -10,11 +10,20 @@ import pytest
 
 import icub_collab_env
 from icub_collab_env.envs.collab_v0 import ICubCollabEnv
-from icub_collab_env.human import STYLES, STYLES_V1, ScriptedHuman, min_jerk, skewed_phase
+from icub_collab_env.human import (
+    STYLES,
+    STYLES_V1,
+    STYLES_V2,
+    ScriptedHuman,
+    beta_phase,
+    min_jerk,
+    skewed_phase,
+)
 from icub_collab_env.tasks import TASKS
 
 V0_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
 V1_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V1]
+V2_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V2]
 
 #: Plans drawn by the v0 ids at reset(seed=0) and reset(seed=1) on the committed v0 code:
 #: (target index, style, dwell, duration, release time, stop point, bump). They depend only on
@@ -50,6 +59,10 @@ V0_PLANS = {
 #: the versions it was measured with (floating point may legitimately differ on others).
 V0_DIGEST = "38e60529db67e202b1144d83b634b4c9d9ea34cba7e7d01fb8412acb9cb0744b"
 V0_DIGEST_VERSIONS = ("4.0.1", "2.4.6")
+
+#: The same over the three v1 ids, measured on the committed v1 code before v2 was added
+#: (``git archive`` of that commit), with the same versions.
+V1_DIGEST = "0f1dd64d76a95fcd29e3e270c3a522b0363dd0a2c0e32981f493f0cde40a9cc5"
 
 
 def rollout_digest(env_ids) -> str:
@@ -91,7 +104,9 @@ def test_v1_ids_registered_like_v0():
         assert spec1.entry_point == spec0.entry_point
         assert spec1.kwargs == {"task": t1, "human_calibration": "v1"}
         assert spec0.kwargs == {"task": t0}
-    assert icub_collab_env.ALL_ENV_IDS == icub_collab_env.ENV_IDS + icub_collab_env.ENV_IDS_V1
+    assert icub_collab_env.ALL_ENV_IDS == (
+        icub_collab_env.ENV_IDS + icub_collab_env.ENV_IDS_V1 + icub_collab_env.ENV_IDS_V2
+    )
     assert make(V1_IDS[0]).unwrapped.human.calibration == "v1"
     assert make(V0_IDS[0]).unwrapped.human.calibration == "v0"
 
@@ -118,6 +133,64 @@ def test_v0_rollouts_bit_for_bit():
     if versions != V0_DIGEST_VERSIONS:
         pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
     assert rollout_digest(V0_IDS) == V0_DIGEST
+
+
+def test_v1_rollouts_bit_for_bit():
+    versions = (mujoco.__version__, np.__version__)
+    if versions != V0_DIGEST_VERSIONS:
+        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
+    assert rollout_digest(V1_IDS) == V1_DIGEST
+
+
+def test_v2_ids_registered_like_v1():
+    assert len(V2_IDS) == 3
+    for (e1, t1, s1), (e2, t2, s2) in zip(
+        icub_collab_env.ENV_IDS_V1, icub_collab_env.ENV_IDS_V2, strict=True
+    ):
+        assert e2 == e1.replace("-v1", "-v2") and t2 == t1 and s2 == s1
+        assert gym.spec(e2).kwargs == {"task": t2, "human_calibration": "v2"}
+        assert gym.spec(e2).max_episode_steps == s2
+    assert make(V2_IDS[0]).unwrapped.human.styles is STYLES_V2
+
+
+@pytest.mark.parametrize("env_id", V2_IDS)
+def test_v2_plans_share_v1_draws_and_draw_recorded_shapes(env_id):
+    """v2 draws the v1 person (style, dwell, stopping point) with its own profile and shape."""
+    v2, v1 = make(env_id), make(env_id.replace("-v2", "-v1"))
+    spec = v2.unwrapped.task_spec
+    for seed in range(8):
+        _, i2 = v2.reset(seed=seed)
+        _, i1 = v1.reset(seed=seed)
+        p2, p1 = v2.unwrapped.human.plan_, v1.unwrapped.human.plan_
+        assert i2["target_index"] == i1["target_index"] and p2.style == p1.style
+        # the same uniform draw of the dwell, in each version's range
+        off = spec.human_v1[i2["target_index"]].dwell_offset_s
+        (lo1, hi1), (lo2, hi2) = STYLES_V1[p1.style].dwell_s, STYLES_V2[p2.style].dwell_s
+        assert (p2.dwell - off - lo2) / (hi2 - lo2) == pytest.approx(
+            (p1.dwell - off - lo1) / (hi1 - lo1), abs=1e-9
+        )
+        np.testing.assert_array_equal(p2.stop, p1.stop)
+        assert p2.profile == STYLES_V2[p2.style].profile and p1.profile is None
+        target = spec.human_v1[i2["target_index"]]
+        mean, std = np.asarray(target.path_mean), np.asarray(target.path_std)
+        drawn = np.stack([p2.bump, p2.bump2])
+        assert np.all(np.abs(drawn - mean) <= 6 * std + 1e-12)
+        assert p1.bump2 is None
+
+
+def test_beta_phase():
+    taus = np.linspace(0.0, 1.0, 401)
+    for tau in taus:
+        s, ds = beta_phase(tau, 3.0, 3.0)
+        s0, ds0 = min_jerk(tau)
+        assert s == pytest.approx(s0, abs=1e-12) and ds == pytest.approx(ds0, abs=1e-9)
+    for a, b in ((2.0, 4.0), (3.5, 2.0)):
+        s = np.array([beta_phase(t, a, b)[0] for t in taus])
+        ds = np.array([beta_phase(t, a, b)[1] for t in taus])
+        assert s[0] == 0.0 and s[-1] == pytest.approx(1.0) and np.all(np.diff(s) >= 0)
+        assert ds[0] == 0.0 and ds[-1] == pytest.approx(0.0, abs=1e-9)
+        np.testing.assert_allclose(np.gradient(s, taus)[1:-1], ds[1:-1], atol=0.02)
+        assert taus[np.argmax(ds)] == pytest.approx((a - 1) / (a + b - 2), abs=0.005)
 
 
 @pytest.mark.parametrize("task", sorted(TASKS))
@@ -156,8 +229,8 @@ def test_v1_plans_differ_from_v0_and_stay_in_range(env_id):
     assert differ >= 8
 
 
-@pytest.mark.parametrize("env_id", V1_IDS)
-def test_v1_full_demos_reach_stopping_point(env_id):
+@pytest.mark.parametrize("env_id", V1_IDS + V2_IDS)
+def test_refitted_full_demos_reach_stopping_point(env_id):
     env = make(env_id)
     for seed in range(3):
         _, info = env.reset(seed=seed, options={"full_demo": True})
@@ -175,7 +248,7 @@ def test_calibration_arguments_are_checked():
     with pytest.raises(ValueError, match="human_calibration"):
         ICubCollabEnv(task="FLT", human_kwargs={"calibration": "v1"})
     with pytest.raises(ValueError, match="calibration"):
-        ScriptedHuman(calibration="v2")
+        ScriptedHuman(calibration="v9")
     assert ScriptedHuman().tremor_amplitude == 0.0005 and ScriptedHuman().damping == 25.0
     h1 = ScriptedHuman(calibration="v1")
     assert h1.styles is STYLES_V1 and h1.damping == 40.0 and h1.tremor_amplitude == 0.0001

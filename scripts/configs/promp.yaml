@@ -65,3 +65,21 @@ icub_collab_env/Sorting-v0: &sorting
 
 icub_collab_env/Sorting-v1:
   <<: *sorting
+
+# v2 sections (human calibration v2: recorded speed profiles and path shapes): the v1 choices,
+# so that the v1/v2 transfer comparison changes only the simulated person.
+icub_collab_env/Heights-v2:
+  <<: *defaults
+  model:
+    n_basis: 12
+    noise: 3.0e-6
+    duration_method: bayes
+    onset_threshold: 0.005
+    onset_prior: true
+    relative_to_start: true
+
+icub_collab_env/FLT-v2:
+  <<: *defaults
+
+icub_collab_env/Sorting-v2:
+  <<: *sorting

@@ -29,3 +29,9 @@ icub_collab_env/FLT-v0:
 
 icub_collab_env/FLT-v1:
   <<: *defaults
+
+icub_collab_env/Heights-v2:
+  <<: *defaults
+
+icub_collab_env/FLT-v2:
+  <<: *defaults

@@ -33,7 +33,8 @@ icub_collab_env/Heights-v0:
 # v1 sections: model hyperparameters chosen on validation episodes of the v1 envs (episode
 # seeds 50000-50299, disjoint from the evaluation seeds 10000+ and 100+), by the mean success
 # at 30 and 40 % release over the variants listed in docs/results/agent/v1_validation.json
-# (n_basis 8-16, noise 1e-6 to 1e-4, white or OU noise); FLT and sorting keep the defaults.
+# (n_basis 8-16, noise 1e-6 to 1e-4, white or OU noise); sorting keeps the defaults, FLT-v1
+# was revisited below.
 icub_collab_env/Heights-v1:
   <<: *defaults
   model:
@@ -47,8 +48,23 @@ icub_collab_env/Heights-v1:
 icub_collab_env/FLT-v0:
   <<: *defaults
 
+# FLT-v1 (issue 5, docs/results/agent/flt_v1_validation.json): chosen on validation episodes
+# (seeds 50000+, 300 per release 0.2-0.6, two robustness sets) among 38 configurations: the
+# wrist wrench as well (force noise 3 N^2, torques 0.03), an earlier onset (3 mm) and the
+# duration up to the arrival (1 cm), which keep the front/left confusion of brisk people
+# down (validation 94.3 / 96.0 / 98.7 / 99.7 / 100 % against 87.0 / 96.7 / 98.0 / 99.0 /
+# 100 % for the defaults).
 icub_collab_env/FLT-v1:
   <<: *defaults
+  features: [position, wrench]
+  model:
+    n_basis: 12
+    noise: [1.0e-5, 1.0e-5, 1.0e-5, 3.0, 3.0, 3.0, 0.03, 0.03, 0.03]
+    duration_method: bayes
+    onset_threshold: 0.003
+    arrival_threshold: 0.01
+    onset_prior: true
+    relative_to_start: true
 
 # Sorting: the drop gesture turns the hand, so the model also sees the palm quaternion
 # (w x y z, 4 more dimensions) and the agent tracks the predicted orientation too.

@@ -210,3 +210,25 @@ def test_transfer_check_on_recordings(seed_data, flt_model):
     assert set(rows[0]["recognition_by_task_pct"]) == {"front", "left", "top"}
     with pytest.raises(ValueError, match="tasks"):
         recognise_recordings(flt_model, {"elsewhere": data["front"]}, [0.4])
+
+
+def test_promp_yaml_sections_are_consistent():
+    """Every env section builds an IntentionModel; list-valued noise matches the features."""
+    import inspect
+
+    import yaml
+
+    from predictor.agent import ProMPAgent
+    from predictor.evaluation import load_config
+    from predictor.recognition import IntentionModel
+
+    path = SCRIPTS / "configs" / "promp.yaml"
+    widths = {"position": 3, "wrench": 6, "quat": 4}
+    agent_params = set(inspect.signature(ProMPAgent).parameters)
+    for env_id in (k for k in yaml.safe_load(path.read_text()) if "/" in k):
+        cfg = load_config(str(path), env_id)
+        IntentionModel(**cfg["model"])
+        noise = cfg["model"].get("noise")
+        if isinstance(noise, list):
+            assert len(noise) == sum(widths[f] for f in cfg["features"]), env_id
+        assert set(cfg["agent"]) <= agent_params, env_id

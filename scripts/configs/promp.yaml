@@ -82,12 +82,16 @@ icub_collab_env/Sorting-v0: &sorting
 icub_collab_env/Sorting-v1:
   <<: *sorting
 
-# v2 sections (human calibration v2: recorded speed profiles and path shapes): the v1 choices,
-# so that the v1/v2 transfer comparison changes only the simulated person.
+# v2 sections (human calibration v2: recorded speed profiles and path shapes), chosen on
+# validation episodes of the v2 envs (seeds 50000-50299, 300 per release, disjoint from the test
+# seeds 10000+ and 100+) by the mean success at 30 and 40 % release over the variants in
+# docs/results/agent/v2_validation.json (docs/results/agent/v2_validate.sh): heights M = 20,
+# FLT M = 12, both with noise 3e-6. The transfer check (docs/results/agent/v2/transfer.sh) was
+# run with the v1 choices (heights M = 12, noise 3e-6; FLT M = 12, noise 1e-5).
 icub_collab_env/Heights-v2:
   <<: *defaults
   model:
-    n_basis: 12
+    n_basis: 20
     noise: 3.0e-6
     duration_method: bayes
     onset_threshold: 0.005
@@ -96,6 +100,13 @@ icub_collab_env/Heights-v2:
 
 icub_collab_env/FLT-v2:
   <<: *defaults
+  model:
+    n_basis: 12
+    noise: 3.0e-6
+    duration_method: bayes
+    onset_threshold: 0.005
+    onset_prior: true
+    relative_to_start: true
 
 icub_collab_env/Sorting-v2:
   <<: *sorting

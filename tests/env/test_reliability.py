@@ -9,7 +9,8 @@ import pytest
 
 import icub_collab_env
 
-ENV_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
+#: Every registered id: the human calibrations drive the guided phase differently.
+ENV_IDS = [eid for eid, _, _ in icub_collab_env.ALL_ENV_IDS]
 
 
 def warnings_raised(data):

@@ -399,7 +399,10 @@ class ProMPTrueDurationAgent(ProMPAgent):
     one (from ``info["movement_end_time"]``, the end of the person's planned movement, plus
     the settling time the demonstrations were recorded with, minus the detected onset) instead
     of the estimated one. It reads ``info`` (``uses_info = True``), like the oracle, and shows
-    how much of the ProMP agent's gap to the oracle is the duration estimate.
+    how much of the ProMP agent's gap to the oracle is the duration estimate. For a model whose
+    duration ends at the arrival (``arrival_threshold``), where the prediction lasts the
+    duration times ``1 + end_dwell_ratio_[task]``, the onset-to-end time is divided by that
+    factor of the intended target (``info["target_name"]``).
 
     Parameters
     ----------
@@ -417,6 +420,7 @@ class ProMPTrueDurationAgent(ProMPAgent):
     def __init__(self, model: Any, settle_s: float = 0.1, **kwargs: Any) -> None:
         self.settle_s = float(settle_s)
         self._end_time: float | None = None
+        self._target: str | None = None
         super().__init__(model, **kwargs)
 
     def observe_info(self, info: Mapping[str, Any]) -> None:
@@ -428,6 +432,7 @@ class ProMPTrueDurationAgent(ProMPAgent):
             The env's ``info``.
         """
         self._end_time = float(info["movement_end_time"])
+        self._target = info.get("target_name")
 
     def _decide(self) -> tuple[str | None, Any]:
         if self._end_time is None:
@@ -440,7 +445,13 @@ class ProMPTrueDurationAgent(ProMPAgent):
             od = [d for d in m.onset_dims if d < y.shape[1]]
             found = detect_onset(t - t[0], y[:, od], m.onset_threshold)
             onset = 0.0 if found is None else found
-        true = max(self._end_time + self.settle_s - t[0] - onset, float(t[-1] - t[0] - onset), 0.05)
+        total = self._end_time + self.settle_s - t[0] - onset
+        if m.arrival_threshold is not None:
+            ratio = m.end_dwell_ratio_.get(self._target)
+            if ratio is None:  # target unknown to the model: the tasks' median ratio
+                ratio = float(np.median(list(m.end_dwell_ratio_.values())))
+            total /= 1.0 + ratio
+        true = max(total, float(t[-1] - t[0] - onset), 0.05)
         fixed = copy.copy(m)
         fixed.grid_ = np.array([true])
         pred = fixed.predict(t, y, n_points=self.n_points)

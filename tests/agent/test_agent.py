@@ -269,3 +269,26 @@ def test_sorting_agent_tracks_orientation():
     assert res.chosen == "left" and res.success
     assert res.orientation_error_deg < 15
     assert np.abs(np.array(res.actions)[:, 3:]).max() > 0.05
+
+
+def test_true_duration_ceiling_with_arrival_model():
+    """With a duration that ends at the arrival, the ceiling predicts the person's true end."""
+    from icub_collab_env.faithfulness import SETTLE_S, simulate_demos
+    from predictor.evaluation import make_agent
+    from predictor.recognition import IntentionModel
+
+    from .conftest import PARAMS
+
+    demos = simulate_demos(FLT, 8, seed=1000)
+    names = list(dict.fromkeys(d["target_name"] for d in demos))
+    ys = {n: [d["hand"] for d in demos if d["target_name"] == n] for n in names}
+    ts = {n: [d["time"] for d in demos if d["target_name"] == n] for n in names}
+    model = IntentionModel(**{**PARAMS, "arrival_threshold": 0.01}).fit(ys, ts)
+    env = gym.make(FLT)
+    agent = make_agent("promp_true_duration", env, model=model)
+    for seed, target in ((7, "top"), (8, "left")):
+        res = run_episode(env, agent, seed, {"target": target, "release_fraction": 0.4})
+        assert res.chosen == target and res.success
+        end = env.unwrapped.human.plan_.end_time + SETTLE_S
+        # the predicted movement ends where the person's does (within one sample)
+        assert abs(agent.prediction_.end_time - end) <= 0.011, (agent.prediction_.end_time, end)

@@ -15,8 +15,8 @@ PY=${PY:-.venv/bin/python}
 D=docs/results/agent
 O=results/flt_v1
 mkdir -p $O
-$PY scripts/collect_demos.py --env FLT --per-task 30 --seed 0 --out $O/demos --no-progress
-$PY scripts/collect_demos.py --env FLT --per-task 30 --seed 1000 --out $O/demos_s1000 --no-progress
+$PY scripts/collect_demos.py --env icub_collab_env/FLT-v1 --per-task 30 --seed 0 --out $O/demos --no-progress
+$PY scripts/collect_demos.py --env icub_collab_env/FLT-v1 --per-task 30 --seed 1000 --out $O/demos_s1000 --no-progress
 
 # 1. screening
 for v in variants_model variants_model2 variants_model3 variants_check2; do
@@ -32,7 +32,7 @@ $PY scripts/fit_promps.py $O/demos --out $O/model_base.npz
 $PY -W ignore $D/flt_v1_diagnose.py $O/model_base.npz --out $O/diag_base.json > $O/diag_base.txt
 
 # 2. confirmation with full episodes
-$PY -W ignore scripts/evaluate.py --env FLT --agent promp,nearest,promp_true_duration \
+$PY -W ignore scripts/evaluate.py --env icub_collab_env/FLT-v1 --agent promp,nearest,promp_true_duration \
     --model $O/model_base.npz --episodes 300 --release 0.2,0.3,0.4,0.5,0.6 --seed 50000 \
     --json $O/base_val.json --no-progress
 confirm() {  # confirm NAME 'python dict of model overrides' 'features list'
@@ -47,7 +47,7 @@ base["features"] = ast.literal_eval(sys.argv[3])
 yaml.safe_dump({env: base}, open(sys.argv[1], "w"))
 PY
   $PY scripts/fit_promps.py $O/demos --out $d/model.npz --config $d/config.yaml
-  $PY -W ignore scripts/evaluate.py --env FLT --agent promp --model $d/model.npz \
+  $PY -W ignore scripts/evaluate.py --env icub_collab_env/FLT-v1 --agent promp --model $d/model.npz \
       --config $d/config.yaml --episodes 300 --release 0.2,0.3,0.4,0.5,0.6 --seed 50000 \
       --json $d/eval.json --no-progress
 }

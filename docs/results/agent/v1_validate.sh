@@ -23,7 +23,9 @@ for v in cfg.values():
 yaml.safe_dump(cfg, open(out, "w"))
 PY
   $PY scripts/fit_promps.py results/v1/demos_$env --out $d/model.npz --config $d/config.yaml > $d/fit.log
-  $PY scripts/evaluate.py --env $env --agent promp --model $d/model.npz --config $d/config.yaml \
+  local id  # explicit v1 ids: the short names mean the latest version (v2 now)
+  id=$([ "$env" = heights ] && echo icub_collab_env/Heights-v1 || echo icub_collab_env/FLT-v1)
+  $PY scripts/evaluate.py --env $id --agent promp --model $d/model.npz --config $d/config.yaml \
       --episodes 300 --release 0.3,0.4 --seed 50000 --json $d/eval.json --no-progress > $d/eval.log 2>&1
 }
 

@@ -86,8 +86,12 @@ icub_collab_env/Sorting-v1:
 # validation episodes of the v2 envs (seeds 50000-50299, 300 per release, disjoint from the test
 # seeds 10000+ and 100+) by the mean success at 30 and 40 % release over the variants in
 # docs/results/agent/v2_validation.json (docs/results/agent/v2_validate.sh): heights M = 20,
-# FLT M = 12, both with noise 3e-6. The transfer check (docs/results/agent/v2/transfer.sh) was
-# run with the v1 choices (heights M = 12, noise 3e-6; FLT M = 12, noise 1e-5).
+# FLT M = 12, both with noise 3e-6, position only. Heights with the wrist wrench as well scored
+# 81.3 / 91.0 % against 78.3 / 92.7 % (mean +0.65 points, within the validation noise) but
+# made the main job's evaluation several times slower (1 episode/s against about 5 with the
+# position alone, though on a busier machine), past its 10-minute budget, so it is not used.
+# The transfer check (docs/results/agent/v2/transfer.sh) was run with the v1 choices (heights
+# M = 12, noise 3e-6; FLT M = 12, noise 1e-5).
 icub_collab_env/Heights-v2:
   <<: *defaults
   model:

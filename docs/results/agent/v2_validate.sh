@@ -25,8 +25,10 @@ import sys, yaml
 base = yaml.safe_load(open("scripts/configs/promp.yaml"))
 out, overrides = sys.argv[1], yaml.safe_load("{" + sys.argv[2] + "}")
 cfg = {k: v for k, v in base.items() if k != "defaults"}
-for v in cfg.values():
+for k, v in cfg.items():
     v["model"] = {**v["model"], **overrides}
+    if k in ("icub_collab_env/Heights-v2", "icub_collab_env/FLT-v2"):
+        v["features"] = ["position"]  # these variants observe the hand position only
 yaml.safe_dump(cfg, open(out, "w"))
 PY
   $PY scripts/fit_promps.py results/v2/demos_$task --out $d/model.npz --config $d/config.yaml > $d/fit.log
@@ -43,6 +45,24 @@ variant h_m8_n3e-6 heights $H "n_basis: 8, noise_time_constant: null, noise: 3.0
 variant h_m16_n1e-5 heights $H "n_basis: 16, noise_time_constant: null, noise: 1.0e-5"
 variant h_m20_n3e-6 heights $H "n_basis: 20, noise_time_constant: null, noise: 3.0e-6"
 variant h_m24_n3e-6 heights $H "n_basis: 24, noise_time_constant: null, noise: 3.0e-6"
+# the chosen heights model with the wrist wrench as well (as FLT-v1's revisited configuration)
+d=$OUT/h_m20_n3e-6_wrench
+if [ ! -f $d/eval.json ]; then
+  mkdir -p $d
+  $PY - "$d/config.yaml" <<'PY'
+import sys, yaml
+base = yaml.safe_load(open("scripts/configs/promp.yaml"))
+cfg = {k: v for k, v in base.items() if k != "defaults"}
+h = cfg["icub_collab_env/Heights-v2"]
+h["features"] = ["position", "wrench"]
+h["model"] = {**h["model"], "n_basis": 20,
+              "noise": [3e-6, 3e-6, 3e-6, 3.0, 3.0, 3.0, 0.03, 0.03, 0.03]}
+yaml.safe_dump(cfg, open(sys.argv[1], "w"))
+PY
+  $PY scripts/fit_promps.py results/v2/demos_heights --out $d/model.npz --config $d/config.yaml > $d/fit.log
+  $PY scripts/evaluate.py --env $H --agent promp --model $d/model.npz --config $d/config.yaml \
+      --episodes 300 --release 0.3,0.4 --seed 50000 --json $d/eval.json --no-progress > $d/eval.log 2>&1
+fi
 F=icub_collab_env/FLT-v2
 variant f_m12_n1e-5 FLT $F "n_basis: 12, noise_time_constant: null, noise: 1.0e-5"
 variant f_m12_n3e-6 FLT $F "n_basis: 12, noise_time_constant: null, noise: 3.0e-6"
@@ -66,16 +86,22 @@ for path in sorted(glob.glob(f"{out}/*/eval.json")):
 best = {}
 for r in rows:
     best.setdefault(r["env"], {}).setdefault(r["variant"], []).append(r["success_pct"])
+# Position-only variants compete; the wrench variant (9 dimensions) is measured but excluded:
+# it makes the main job (make demo, 10-minute budget) several times slower (1 episode/s against
+# about 5 with the position alone, on a busier machine).
+EXCLUDED = {"h_m20_n3e-6_wrench": "main job several times slower, past its 10-minute budget"}
 chosen = {}
 for env, variants in best.items():
-    name = max(sorted(variants), key=lambda v: (sum(variants[v]) / len(variants[v])))
+    name = max(sorted(v for v in variants if v not in EXCLUDED),
+               key=lambda v: (sum(variants[v]) / len(variants[v])))
     row = next(r for r in rows if r["variant"] == name)
     chosen[env] = {"variant": name, "n_basis": row["n_basis"], "noise": row["noise"],
                    "mean_success_pct": sum(variants[name]) / len(variants[name])}
 doc = {"protocol": "ProMP agent, demonstrations results/v2/demos_<task> (collect_demos.py "
        "--per-task 30 --seed 0), validation episodes evaluate.py --episodes 300 --release 0.3,0.4 "
        "--seed 50000 (disjoint from the test seeds 10000+ and 100+); choice: highest mean "
-       "success over the two releases per env", "chosen": chosen, "rows": rows}
+       "success over the two releases per env among the position-only variants",
+       "excluded": EXCLUDED, "chosen": chosen, "rows": rows}
 json.dump(doc, open("docs/results/agent/v2_validation.json", "w"), indent=1)
 print(json.dumps(chosen, indent=1))
 PY

@@ -58,6 +58,23 @@ def write_record(
     return save_record(path, recording)
 
 
+def dwell_end(hand: NDArray[np.float64]) -> int | None:
+    """Index of the first sample ``DWELL_THRESHOLD`` away from the start (None: never).
+
+    Parameters
+    ----------
+    hand : numpy.ndarray, shape (n_samples, 3)
+        Hand positions (m).
+
+    Returns
+    -------
+    int or None
+    """
+    dist = np.linalg.norm(np.asarray(hand, dtype=float) - hand[0], axis=1)
+    moved = np.nonzero(dist > DWELL_THRESHOLD)[0]
+    return int(moved[0]) if moved.size else None
+
+
 def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, float]:
     """Summarise one hand trajectory.
 
@@ -77,9 +94,8 @@ def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, f
     """
     steps = np.linalg.norm(np.diff(hand, axis=0), axis=1)
     path = float(steps.sum())
-    dist = np.linalg.norm(hand - hand[0], axis=1)
-    moved = np.nonzero(dist > DWELL_THRESHOLD)[0]
-    dwell = float(moved[0] * dt) if moved.size else float(len(hand) * dt)
+    onset = dwell_end(hand)
+    dwell = float((len(hand) if onset is None else onset) * dt)
     chord = float(np.linalg.norm(hand[-1] - hand[0]))
     return {
         "duration_s": len(hand) * dt,
@@ -118,8 +134,8 @@ def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, flo
     """
     hand = np.asarray(hand, dtype=float)
     disp = hand - hand[0]
-    moved = np.nonzero(np.linalg.norm(disp, axis=1) > DWELL_THRESHOLD)[0]
-    onset = int(moved[0]) if moved.size else len(hand) - 1
+    onset = dwell_end(hand)
+    onset = len(hand) - 1 if onset is None else onset
     span = max(len(hand) - 1 - onset, 1)
     chord = disp[-1]
     progress = disp @ chord / max(float(chord @ chord), 1e-18)

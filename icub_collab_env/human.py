@@ -6,13 +6,15 @@ hand toward a goal orientation the same way. Person styles differ in speed (up t
 each episode draws a person-specific stopping point near the target, end-point scatter and a
 small tremor. All randomness comes from the generator passed to :meth:`ScriptedHuman.plan`.
 
-Two calibrations exist (``ScriptedHuman(calibration=...)``, the env's ``human_calibration``):
-``"v0"``, the first release, used by the ``-v0`` ids and kept bit for bit, and ``"v1"``, refitted
+Three calibrations exist (``ScriptedHuman(calibration=...)``, the env's ``human_calibration``):
+``"v0"``, the first release, used by the ``-v0`` ids and kept bit for bit; ``"v1"``, refitted
 so that the durations, path lengths, initial dwell and end-point scatter of simulated full
 demonstrations lie within the recorded ranges (``docs/env.md``). v1 adds an earlier velocity
 peak for the slower people (:func:`skewed_phase`), truncated log-normal durations, per-target
 duration factors, end-point scatter and path-bump amplitudes (:class:`TargetHuman`) and a weaker
-tremor.
+tremor; and ``"v2"``, v1 with the recorded speed profiles per person (:func:`beta_phase`,
+:data:`STYLES_V2`) and the recorded mean path shape per target (``TargetHuman.path_mean``), so
+that the first 20-40 % of a movement looks like the recorded ones.
 """
 
 from __future__ import annotations

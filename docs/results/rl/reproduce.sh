@@ -1,7 +1,7 @@
 #!/bin/bash
 # Regenerates every committed issue-6 result on icub_collab_env/Heights-v0, one process at a
 # time (about 90 minutes on the 2-core development machine, plus about 2.5 hours for the
-# aimed-budget runs at the end). The tables and figures alone are
+# aimed-budget runs and 2.5 hours for RecurrentPPO at 10^6 steps). The tables and figures alone are
 # regenerated from the committed JSONs in seconds by `python scripts/compare.py`.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -43,6 +43,13 @@ for s in 0 1 2; do
       --out "$R/sac@200000/seed$s" --eval-episodes 30 --no-progress
   $PY scripts/train_rl.py --algo ppo --env $ENV --timesteps 1000000 --seed $s \
       --out "$R/ppo@1000000/seed$s" --eval-episodes 30 --no-progress
+done
+
+# RecurrentPPO at the PPO budget, 10^6 steps per seed (third session; 40-58 min per seed on the
+# shared cores).
+for s in 0 1 2; do
+  $PY scripts/train_rl.py --algo recurrent_ppo --env $ENV --timesteps 1000000 --seed $s \
+      --out "$R/recurrent_ppo@1000000/seed$s" --eval-episodes 30 --no-progress
 done
 
 $PY scripts/compare.py

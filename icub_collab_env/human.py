@@ -20,6 +20,7 @@ that the first 20-40 % of a movement looks like the recorded ones.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -182,7 +183,13 @@ def beta_phase(tau: float, a: float, b: float) -> tuple[float, float]:
     s = float(_betainc(a, b, tau))
     if tau <= 0.0 or tau >= 1.0:
         return s, 0.0
-    return s, float(np.exp((a - 1.0) * np.log(tau) + (b - 1.0) * np.log1p(-tau) - _betaln(a, b)))
+    return s, float(np.exp((a - 1.0) * np.log(tau) + (b - 1.0) * np.log1p(-tau) - _log_beta(a, b)))
+
+
+@lru_cache(maxsize=64)
+def _log_beta(a: float, b: float) -> float:
+    """``log B(a, b)``, constant over an episode (:func:`beta_phase` runs every physics step)."""
+    return float(_betaln(a, b))
 
 
 def skewed_phase(tau: float, k: float) -> tuple[float, float]:
@@ -500,7 +507,7 @@ class ScriptedHuman:
         return self._finish_plan(
             rng, style.name, start, stop, quat_start, quat_goal, dwell, duration, bump_m,
             release_fraction, release_time, full_demo, release_range, style.skew,
-            shape, style.profile if self.calibration == "v2" else None,
+            shape, style.profile,
         )  # fmt: skip
 
     def _finish_plan(

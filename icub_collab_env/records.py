@@ -105,6 +105,13 @@ def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, f
     }
 
 
+def _chord_progress(hand: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
+    """Displacements (n, 3) from the start, the start-end chord (3,) and the progress (n,)."""
+    disp = hand - hand[0]
+    chord = disp[-1]
+    return disp, chord, disp @ chord / max(float(chord @ chord), 1e-18)
+
+
 #: Fractions of the way (progress along the start-end chord) whose times :func:`progress_times`
 #: reports.
 PROGRESS_LEVELS = (0.1, 0.5, 0.9)
@@ -133,12 +140,10 @@ def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, flo
         [0, 1]; 1 when a level is never reached).
     """
     hand = np.asarray(hand, dtype=float)
-    disp = hand - hand[0]
     onset = dwell_end(hand)
     onset = len(hand) - 1 if onset is None else onset
     span = max(len(hand) - 1 - onset, 1)
-    chord = disp[-1]
-    progress = disp @ chord / max(float(chord @ chord), 1e-18)
+    _, _, progress = _chord_progress(hand)
     out = {"movement_s": (len(hand) - 1 - onset) * dt}
     for q in PROGRESS_LEVELS:
         hit = np.nonzero(progress >= q)[0]
@@ -164,10 +169,7 @@ def path_shape(hand: NDArray[np.float64]) -> NDArray[np.float64]:
     numpy.ndarray, shape (2, 3)
         Root-frame coefficients (m) of ``sin(pi u)`` (row 0) and ``sin(2 pi u)`` (row 1).
     """
-    hand = np.asarray(hand, dtype=float)
-    disp = hand - hand[0]
-    chord = disp[-1]
-    u = disp @ chord / max(float(chord @ chord), 1e-18)
+    disp, chord, u = _chord_progress(np.asarray(hand, dtype=float))
     dev = disp - u[:, None] * chord
     u = np.clip(u, 0.0, 1.0)
     basis = np.stack([np.sin(np.pi * u), np.sin(2 * np.pi * u)], axis=1)

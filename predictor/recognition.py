@@ -1195,6 +1195,47 @@ class IntentionModel:
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
         return self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
 
+    def end_dwell(self, task: str, duration: float) -> float:
+        """Rest (s) that a prediction adds after the duration of ``task``.
+
+        With ``arrival_threshold`` the duration ends at the arrival and the hand then rests
+        ``end_dwell_ratio_[task]`` times it; otherwise the rest is 0.
+
+        Parameters
+        ----------
+        task : str
+        duration : float
+            Duration T (s), from the onset.
+
+        Returns
+        -------
+        float
+        """
+        return self.end_dwell_ratio_.get(task, 0.0) * duration if self.arrival_threshold else 0.0
+
+    def duration_of_span(self, task: str | None, span: float) -> float:
+        """Duration whose prediction lasts ``span`` from the onset.
+
+        The inverse of ``duration + end_dwell(task, duration)``; a task unknown to the model
+        (or None) takes the tasks' median end-dwell ratio.
+
+        Parameters
+        ----------
+        task : str or None
+        span : float
+            Time (s) from the onset to the end of the movement.
+
+        Returns
+        -------
+        float
+        """
+        if not self.arrival_threshold:
+            return float(span)
+        ratio = self.end_dwell_ratio_.get(task) if task is not None else None
+        if ratio is None:
+            ratio = float(np.median(list(self.end_dwell_ratio_.values())))
+        return float(span) / (1.0 + ratio)
+
     def _predict_task(
         self,
         task: str,
@@ -1232,8 +1273,7 @@ class IntentionModel:
             mu, cov = posterior_from_stats(pm.weight_mean_, pm.weight_chol_, a, b)
             post = copy.copy(pm)
             post.weight_mean_, post.weight_cov_ = mu, 0.5 * (cov + cov.T)
-        dwell = self.end_dwell_ratio_.get(task, 0.0) * dur if self.arrival_threshold else 0.0
-        t_end = max(est.onset + dur + dwell, tt[-1])
+        t_end = max(est.onset + dur + self.end_dwell(task, dur), tt[-1])
         times = np.linspace(tt[-1], t_end, n_points)
         z = np.minimum(phases_from_times(times, dur, est.onset), 1.0)
         # the trajectory and the goal (phase 1) in one evaluation

@@ -400,9 +400,9 @@ class ProMPTrueDurationAgent(ProMPAgent):
     the settling time the demonstrations were recorded with, minus the detected onset) instead
     of the estimated one. It reads ``info`` (``uses_info = True``), like the oracle, and shows
     how much of the ProMP agent's gap to the oracle is the duration estimate. For a model whose
-    duration ends at the arrival (``arrival_threshold``), where the prediction lasts the
-    duration times ``1 + end_dwell_ratio_[task]``, the onset-to-end time is divided by that
-    factor of the intended target (``info["target_name"]``).
+    duration ends at the arrival (``arrival_threshold``), the onset-to-end time is turned into
+    that duration for the intended target (``info["target_name"]``) by
+    :meth:`~predictor.recognition.IntentionModel.duration_of_span`.
 
     Parameters
     ----------
@@ -445,12 +445,7 @@ class ProMPTrueDurationAgent(ProMPAgent):
             od = [d for d in m.onset_dims if d < y.shape[1]]
             found = detect_onset(t - t[0], y[:, od], m.onset_threshold)
             onset = 0.0 if found is None else found
-        total = self._end_time + self.settle_s - t[0] - onset
-        if m.arrival_threshold is not None:
-            ratio = m.end_dwell_ratio_.get(self._target)
-            if ratio is None:  # target unknown to the model: the tasks' median ratio
-                ratio = float(np.median(list(m.end_dwell_ratio_.values())))
-            total /= 1.0 + ratio
+        total = m.duration_of_span(self._target, self._end_time + self.settle_s - t[0] - onset)
         true = max(total, float(t[-1] - t[0] - onset), 0.05)
         fixed = copy.copy(m)
         fixed.grid_ = np.array([true])

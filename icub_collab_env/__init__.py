@@ -26,10 +26,29 @@ ENV_IDS_V2: tuple[tuple[str, str, int], ...] = tuple(
     (env_id.replace("-v0", "-v2"), task, steps) for env_id, task, steps in ENV_IDS
 )
 
-#: Every registered id, v0, v1 then v2.
-ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1 + ENV_IDS_V2
+#: Registered v3 ids (human calibration v3: v2 kept within the recorded ranges), for the tasks
+#: with recorded people (no sorting person was recorded, so Sorting-v2 stays the latest):
+#: (id, task, max_episode_steps).
+ENV_IDS_V3: tuple[tuple[str, str, int], ...] = tuple(
+    (env_id.replace("-v0", "-v3"), task, steps)
+    for env_id, task, steps in ENV_IDS
+    if task != "sorting"
+)
 
-for _ids, _calibration in ((ENV_IDS, "v0"), (ENV_IDS_V1, "v1"), (ENV_IDS_V2, "v2")):
+#: The latest id of each task (what the short names ``heights``, ``FLT``, ``sorting`` mean).
+LATEST_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS_V3 + tuple(
+    entry for entry in ENV_IDS_V2 if entry[1] == "sorting"
+)
+
+#: Every registered id, v0, v1, v2 then v3.
+ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1 + ENV_IDS_V2 + ENV_IDS_V3
+
+for _ids, _calibration in (
+    (ENV_IDS, "v0"),
+    (ENV_IDS_V1, "v1"),
+    (ENV_IDS_V2, "v2"),
+    (ENV_IDS_V3, "v3"),
+):
     for _env_id, _task, _steps in _ids:
         if _env_id not in registry:
             _kwargs = {"task": _task}

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from icub_collab_env.model import load_model
-from icub_collab_env.records import load_class, summarise
+from icub_collab_env.records import RECORD_TAIL_S, load_class, summarise
 from icub_collab_env.robot import FIXED_QUAT, ICubArm, solve_ik
 
 #: Recorded classes per task: (task folder, v0 env id, class names in env target order).
@@ -46,7 +46,7 @@ def versioned_id(env_id: str, version: str) -> str:
 
 #: Time (s) a simulated demonstration goes on after the planned movement ends, like the person
 #: who releases the haptic device's button shortly after stopping.
-SETTLE_S = 0.1
+SETTLE_S = RECORD_TAIL_S
 
 
 def ik_reach(

@@ -14,7 +14,11 @@ peak for the slower people (:func:`skewed_phase`), truncated log-normal duration
 duration factors, end-point scatter and path-bump amplitudes (:class:`TargetHuman`) and a weaker
 tremor; and ``"v2"``, v1 with the recorded speed profiles per person (:func:`beta_phase`,
 :data:`STYLES_V2`) and the recorded mean path shape per target (``TargetHuman.path_mean``), so
-that the first 20-40 % of a movement looks like the recorded ones.
+that the first 20-40 % of a movement looks like the recorded ones; ``"v3"``, v2 whose person
+stays within the recorded support: a plan whose path length or initial dwell would fall outside
+the recorded range of its class (``TargetHuman.path_range_m`` / ``dwell_range_s``) is redrawn
+(:meth:`ScriptedHuman.plan`), so that a v3 episode whose first draw lies inside is the v2 episode
+of the same seed.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import betainc as _betainc
+from scipy.special import betaincinv as _betaincinv
 from scipy.special import betaln as _betaln
 
+from icub_collab_env.records import DWELL_THRESHOLD, RECORD_TAIL_S
 from icub_collab_env.robot import quat_error
 
 
@@ -114,13 +120,22 @@ class TargetHuman:
         end points of a person move together, 0-0.8 per axis, which keeps the path lengths as
         narrow as recorded); the stopping point keeps its std ``end_std``.
     path_mean : tuple of tuple of float, optional
-        Calibration v2 only: the class's mean path shape, the root-frame deviations (m) from
+        Calibrations v2 and v3: the class's mean path shape, the root-frame deviations (m) from
         the straight start-stop line carried by ``sin(pi s)`` and ``sin(2 pi s)`` along the
         phase s (least-squares fit of every recorded demonstration of the class, averaged);
         replaces v1's randomly oriented bump of ``bump_m``.
     path_std : tuple of tuple of float, optional
-        Calibration v2 only: the per-axis std (m) of the same two coefficients over the
+        Calibrations v2 and v3: the per-axis std (m) of the same two coefficients over the
         recorded demonstrations of the class; each episode draws its own around the mean.
+    path_range_m : tuple of float, optional
+        Calibration v3 only: the recorded range (m) of the class's path lengths, within which
+        the planned path is kept.
+    dwell_range_s : tuple of float, optional
+        Calibration v3 only: the recorded range (s) of the class's initial dwell (time to the
+        5 mm onset), within which the planned onset is kept.
+    duration_range_s : tuple of float, optional
+        Calibration v3 only: the recorded range (s) of the class's recording durations, within
+        which the planned recording (movement end plus ``records.RECORD_TAIL_S``) is kept.
     """
 
     end_std: tuple[float, float, float]
@@ -130,6 +145,9 @@ class TargetHuman:
     start_corr: tuple[float, float, float] = (0.0, 0.0, 0.0)
     path_mean: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     path_std: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    path_range_m: tuple[float, float] | None = None
+    dwell_range_s: tuple[float, float] | None = None
+    duration_range_s: tuple[float, float] | None = None
 
 
 #: Styles of calibration v2: the durations and dwell of v1, with speed profiles
@@ -155,7 +173,28 @@ CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, object]]] = {
     "v0": (STYLES, {}),
     "v1": (STYLES_V1, {"damping": 40.0, "tremor_amplitude": 0.0001}),
     "v2": (STYLES_V2, {"damping": 40.0, "tremor_amplitude": 0.0001}),
+    "v3": (STYLES_V2, {"damping": 40.0, "tremor_amplitude": 0.0001}),
 }
+
+#: Calibration v3: a plan is accepted when its path length lies these distances (m) inside the
+#: lower and upper ends of the class's recorded range, and its planned 5 mm onset these times (s)
+#: inside the recorded dwell range. The margins cover what the physical follower adds to the
+#: plan, measured on 120 v2 demonstrations: the path is 0-3 mm longer than planned on average
+#: (-4 to +7 mm), the onset 10-40 ms later than planned.
+V3_PATH_MARGIN_M = (0.003, 0.006)
+V3_DWELL_MARGIN_S = (0.0, 0.02)
+
+#: Calibration v3: margins (s) on the recorded range of the recording durations, which the
+#: planned movement end plus ``records.RECORD_TAIL_S`` and one sample must lie inside.
+V3_DURATION_MARGIN_S = (0.0, 0.01)
+
+#: Calibration v3: draws tried before the last one is kept. At least 74 % of the first path draws
+#: and 86 % of the first timing draws are accepted on every recorded class (600 plans per task),
+#: so the cap is not reached in practice.
+V3_MAX_DRAWS = 64
+
+#: Points on the phase grid on which calibration v3 measures a planned path.
+_PLAN_GRID = np.linspace(0.0, 1.0, 201)
 
 
 def beta_phase(tau: float, a: float, b: float) -> tuple[float, float]:
@@ -238,6 +277,46 @@ def min_jerk(tau: float) -> tuple[float, float]:
     s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
     ds = 30.0 * tau**2 * (1.0 - tau) ** 2
     return s, ds
+
+
+def path_points(
+    start: NDArray[np.float64],
+    stop: NDArray[np.float64],
+    bump: NDArray[np.float64],
+    bump2: NDArray[np.float64] | None,
+    s: float | NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Points of the person's planned path at phase ``s``.
+
+    The straight start-stop line plus ``sin(pi s) bump`` and, when given (v2, v3),
+    ``sin(2 pi s) bump2``.
+
+    Parameters
+    ----------
+    start, stop : numpy.ndarray, shape (3,)
+        Start and stopping points (m).
+    bump : numpy.ndarray, shape (3,)
+        Deviation (m) carried by ``sin(pi s)``.
+    bump2 : numpy.ndarray, shape (3,), optional
+        Deviation (m) carried by ``sin(2 pi s)``.
+    s : float or numpy.ndarray, shape (n,)
+        Phase(s) in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,) or (n, 3)
+    """
+    if np.ndim(s) == 0:
+        pos = start + s * (stop - start) + np.sin(np.pi * s) * bump
+        return pos if bump2 is None else pos + np.sin(2 * np.pi * s) * bump2
+    s = np.asarray(s, dtype=float)[:, None]
+    pos = start + s * (stop - start) + np.sin(np.pi * s) * bump
+    return pos if bump2 is None else pos + np.sin(2 * np.pi * s) * bump2
+
+
+def _inside(value: float, bounds: tuple[float, float], margins: tuple[float, float]) -> bool:
+    """Whether ``value`` lies ``margins`` inside the lower and upper ``bounds`` (calibration v3)."""
+    return bounds[0] + margins[0] <= value <= bounds[1] - margins[1]
 
 
 @dataclass
@@ -475,35 +554,73 @@ class ScriptedHuman:
         target: TargetHuman | None,
         start_z: NDArray[np.float64] | None,
     ) -> HumanPlan:
-        """Calibrations v1 and v2 of :meth:`plan` (same arguments).
+        """Calibrations v1, v2 and v3 of :meth:`plan` (same arguments).
 
         v2 draws the same quantities in the same order, except that the path shape comes from
         ``target.path_mean`` / ``path_std`` and the speed profile from the style's ``profile``.
+        v3 makes the v2 draws, then redraws the stopping point and path shape while the planned
+        path length lies outside ``target.path_range_m`` (less ``V3_PATH_MARGIN_M``), and then
+        the dwell and duration while the planned 5 mm onset lies outside
+        ``target.dwell_range_s`` (less ``V3_DWELL_MARGIN_S``) or the planned recording outside
+        ``target.duration_range_s`` (less ``V3_DURATION_MARGIN_S``), up to ``V3_MAX_DRAWS``
+        draws each (the last one is kept).
         """
         style = self.styles[styles[int(rng.integers(len(styles)))]]
-        dwell = float(rng.uniform(*style.dwell_s))
         nominal = float(np.linalg.norm(np.asarray(nominal_stop) - np.asarray(start)))
         log_std = self.duration_log_std if style.log_std is None else style.log_std
         median = style.movement_s * (nominal / style.reference_m) ** style.distance_exponent
+        offset = 0.0
+        sigma = np.full(3, np.hypot(self.stop_offset_std, self.scatter_std))
         if target is not None:
             median *= target.duration_scale
-            dwell += target.dwell_offset_s
-        z = float(np.clip(rng.normal(), -self.max_log_z, self.max_log_z))
-        duration = float(np.clip(median * np.exp(log_std * z), 0.35, 3.6))
-        if target is not None:
+            offset = target.dwell_offset_s
             sigma = np.asarray(target.end_std, dtype=float) * self.scatter_scale
-        else:
-            sigma = np.full(3, np.hypot(self.stop_offset_std, self.scatter_std))
-        noise = rng.normal(0.0, 1.0, 3)
-        if target is not None and start_z is not None:
-            rho = np.asarray(target.start_corr, dtype=float)
-            noise = rho * np.asarray(start_z, dtype=float) + np.sqrt(1.0 - rho**2) * noise
-        stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
-        bump_m = None if target is None else target.bump_m
-        shape = None
-        if self.calibration == "v2" and target is not None and target.path_mean is not None:
+        with_shape = self.calibration in ("v2", "v3") and target is not None
+        with_shape = with_shape and target.path_mean is not None
+
+        def draw_timing() -> tuple[float, float]:
+            dwell = float(rng.uniform(*style.dwell_s)) + offset
+            z = float(np.clip(rng.normal(), -self.max_log_z, self.max_log_z))
+            return dwell, float(np.clip(median * np.exp(log_std * z), 0.35, 3.6))
+
+        def draw_path() -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+            noise = rng.normal(0.0, 1.0, 3)
+            if target is not None and start_z is not None:
+                rho = np.asarray(target.start_corr, dtype=float)
+                noise = rho * np.asarray(start_z, dtype=float) + np.sqrt(1.0 - rho**2) * noise
+            stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
+            if not with_shape:
+                return stop, None
             mean, std = np.asarray(target.path_mean), np.asarray(target.path_std)
-            shape = mean + std * rng.normal(0.0, 1.0, mean.shape)  # (2, 3)
+            return stop, mean + std * rng.normal(0.0, 1.0, mean.shape)  # (2, 3)
+
+        dwell, duration = draw_timing()
+        stop, shape = draw_path()
+        if self.calibration == "v3" and with_shape:
+            # Redraw, after the v2 draws, until the plan lies within the recorded support.
+            start_arr = np.asarray(start, dtype=float)
+            if target.path_range_m is not None:
+                for _ in range(V3_MAX_DRAWS - 1):
+                    points = path_points(start_arr, stop, shape[0], shape[1], _PLAN_GRID)
+                    length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+                    if _inside(length, target.path_range_m, V3_PATH_MARGIN_M):
+                        break
+                    stop, shape = draw_path()
+            if target.dwell_range_s is not None and style.profile is not None:
+                points = path_points(start_arr, stop, shape[0], shape[1], _PLAN_GRID)
+                moved = np.linalg.norm(points - start_arr, axis=1) > DWELL_THRESHOLD
+                s_onset = float(_PLAN_GRID[int(np.argmax(moved))]) if moved.any() else 1.0
+                tau_onset = float(_betaincinv(*style.profile, s_onset))
+                for _ in range(V3_MAX_DRAWS - 1):
+                    onset = dwell + duration * tau_onset
+                    recorded = dwell + duration + RECORD_TAIL_S + 0.01
+                    if _inside(onset, target.dwell_range_s, V3_DWELL_MARGIN_S) and (
+                        target.duration_range_s is None
+                        or _inside(recorded, target.duration_range_s, V3_DURATION_MARGIN_S)
+                    ):
+                        break
+                    dwell, duration = draw_timing()
+        bump_m = None if target is None else target.bump_m
         return self._finish_plan(
             rng, style.name, start, stop, quat_start, quat_goal, dwell, duration, bump_m,
             release_fraction, release_time, full_demo, release_range, style.skew,
@@ -617,10 +734,9 @@ class ScriptedHuman:
             s, ds = min_jerk(tau) if p.skew == 1.0 else skewed_phase(tau, p.skew)
         ds = ds / p.duration if 0.0 < tau < 1.0 else 0.0
         # Curved path: straight line plus a half-sine bump along the phase (v2: and a full sine).
-        pos = p.start + s * (p.stop - p.start) + np.sin(np.pi * s) * p.bump
+        pos = path_points(p.start, p.stop, p.bump, p.bump2, s)
         vel = ds * ((p.stop - p.start) + np.pi * np.cos(np.pi * s) * p.bump)
         if p.bump2 is not None:
-            pos = pos + np.sin(2 * np.pi * s) * p.bump2
             vel = vel + ds * 2 * np.pi * np.cos(2 * np.pi * s) * p.bump2
         w = 2 * np.pi * p.tremor_freq
         pos = pos + p.tremor_amp * np.sin(w * t + p.tremor_phase)

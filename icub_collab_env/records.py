@@ -18,6 +18,10 @@ from predictor.io import Recording, load_recordings, save_record
 #: Distance (m) the hand must leave its start point by to end the initial dwell.
 DWELL_THRESHOLD = 0.005
 
+#: A simulated full demonstration is recorded until this long (s) after the person's planned
+#: movement end, as the recordings of the 2017 study go on briefly after the hand stops.
+RECORD_TAIL_S = 0.1
+
 
 def write_record(
     path: str | Path,

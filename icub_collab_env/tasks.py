@@ -8,7 +8,7 @@ people put the hand when they meant that target.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -108,22 +108,31 @@ _FIXED = tuple(float(v) for v in FIXED_QUAT)
 
 #: Human calibration v1 of the FLT targets (front, left, top): recorded per-axis end-point std,
 #: bump range and duration factor.
-#: The path shapes (``path_mean``, ``path_std``) are used by calibration v2 only.
+#: The path shapes (``path_mean``, ``path_std``) are used by calibrations v2 and v3, the
+#: recorded path-length, dwell and duration ranges of the class (``path_range_m``,
+#: ``dwell_range_s``, ``duration_range_s``,
+#: ``records.summarise`` of ``../shared/seed-data``) by v3 only.
 _FLT_V1 = (
     TargetHuman(
         (0.0091, 0.0118, 0.0067), (0.003, 0.015), 1.0, 0.04, (0.30, 0.25, 0.18),
         path_mean=((-0.0014, 0.0023, 0.0037), (0.0003, -0.0004, -0.0004)),
         path_std=((0.0065, 0.0057, 0.0049), (0.0013, 0.0016, 0.0022)),
+        path_range_m=(0.0859, 0.1650), dwell_range_s=(0.13, 0.27),
+        duration_range_s=(0.56, 0.95),
     ),
     TargetHuman(
         (0.0163, 0.0099, 0.0100), (0.012, 0.025), 1.03, 0.0, (0.49, 0.0, 0.02),
         path_mean=((0.0048, -0.0032, -0.0186), (-0.0044, 0.0010, 0.0043)),
         path_std=((0.0068, 0.0015, 0.0064), (0.0016, 0.0006, 0.0019)),
+        path_range_m=(0.1852, 0.2223), dwell_range_s=(0.08, 0.23),
+        duration_range_s=(0.83, 1.15),
     ),
     TargetHuman(
         (0.0117, 0.0056, 0.0079), (0.000, 0.008), 0.92, 0.0, (0.83, 0.38, 0.31),
         path_mean=((-0.0074, -0.0048, -0.0011), (-0.0013, -0.0013, -0.0002)),
         path_std=((0.0028, 0.0049, 0.0005), (0.0010, 0.0015, 0.0002)),
+        path_range_m=(0.1722, 0.2033), dwell_range_s=(0.08, 0.21),
+        duration_range_s=(0.77, 1.01),
     ),
 )  # fmt: skip
 
@@ -147,6 +156,9 @@ TASKS: dict[str, TaskSpec] = {
                 (0.66, 0.42, 0.43),
                 path_mean=((0.0031, 0.0114, 0.0158), (-0.0004, -0.0037, -0.0025)),
                 path_std=((0.0035, 0.0073, 0.0082), (0.0023, 0.0032, 0.0045)),
+                path_range_m=(0.0686, 0.1772),
+                dwell_range_s=(0.05, 0.76),
+                duration_range_s=(0.63, 3.89),
             ),
             TargetHuman(
                 (0.0097, 0.0077, 0.0075),
@@ -154,6 +166,9 @@ TASKS: dict[str, TaskSpec] = {
                 start_corr=(0.08, 0.0, 0.53),
                 path_mean=((0.0015, 0.0064, 0.0007), (-0.0033, -0.0060, -0.0013)),
                 path_std=((0.0069, 0.0139, 0.0029), (0.0035, 0.0057, 0.0014)),
+                path_range_m=(0.1449, 0.2365),
+                dwell_range_s=(0.10, 0.42),
+                duration_range_s=(0.76, 3.48),
             ),
             TargetHuman(
                 (0.0125, 0.0079, 0.0062),
@@ -162,6 +177,9 @@ TASKS: dict[str, TaskSpec] = {
                 start_corr=(0.59, 0.17, 0.16),
                 path_mean=((-0.0033, 0.0003, -0.0007), (-0.0053, -0.0045, -0.0010)),
                 path_std=((0.0076, 0.0080, 0.0017), (0.0043, 0.0058, 0.0009)),
+                path_range_m=(0.2079, 0.3898),
+                dwell_range_s=(0.14, 0.55),
+                duration_range_s=(0.78, 4.05),
             ),
         ),  # fmt: skip
     ),
@@ -196,6 +214,10 @@ TASKS: dict[str, TaskSpec] = {
         styles=("brisk", "steady", "careful"),
         start_std=(0.0109, 0.0063, 0.0067),
         use_orientation=True,
-        human_v1=_FLT_V1[:2],
+        # No sorting person was recorded: no recorded ranges (calibration v3 is v2 here).
+        human_v1=tuple(
+            replace(t, path_range_m=None, dwell_range_s=None, duration_range_s=None)
+            for t in _FLT_V1[:2]
+        ),
     ),
 }

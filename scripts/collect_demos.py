@@ -49,13 +49,14 @@ from icub_collab_env.records import write_record
 #: Record columns 5-10 for --wrench: the key of the ``simulate_demos`` trace stored there.
 WRENCH_SOURCES = {"sensor": "wrench", "person": "human_wrench"}
 
-#: Short names accepted for --env: the latest version of each task's id (v2: the human with the
-#: recorded speed profiles and path shapes). Earlier versions stay available by their full ids.
-ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.ENV_IDS_V2}
+#: Short names accepted for --env: the latest version of each task's id (Heights-v3, FLT-v3:
+#: the v2 human kept within the recorded ranges; Sorting-v2). Earlier versions stay available by
+#: their full ids.
+ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.LATEST_ENV_IDS}
 
 
 def resolve_env(name: str) -> str:
-    """Env id from an id or a short task name (``heights``, ``flt``, ``sorting``: the v2 ids)."""
+    """Env id from an id or a short task name (``heights``, ``flt``, ``sorting``: the latest ids)."""
     ids = [e for e, _, _ in icub_collab_env.ALL_ENV_IDS]
     if name in ids:
         return name

@@ -92,7 +92,7 @@ icub_collab_env/Sorting-v1:
 # position alone, though on a busier machine), past its 10-minute budget, so it is not used.
 # The transfer check (docs/results/agent/v2/transfer.sh) was run with the v1 choices (heights
 # M = 12, noise 3e-6; FLT M = 12, noise 1e-5).
-icub_collab_env/Heights-v2:
+icub_collab_env/Heights-v2: &heights_v2
   <<: *defaults
   model:
     n_basis: 20
@@ -102,7 +102,7 @@ icub_collab_env/Heights-v2:
     onset_prior: true
     relative_to_start: true
 
-icub_collab_env/FLT-v2:
+icub_collab_env/FLT-v2: &flt_v2
   <<: *defaults
   model:
     n_basis: 12
@@ -114,3 +114,11 @@ icub_collab_env/FLT-v2:
 
 icub_collab_env/Sorting-v2:
   <<: *sorting
+
+# v3 (calibration v3: the v2 person kept within the recorded ranges; 68-95 % of v3 episodes are
+# the v2 episodes of the same seed): the v2 choices, carried over without a new validation.
+icub_collab_env/Heights-v3:
+  <<: *heights_v2
+
+icub_collab_env/FLT-v3:
+  <<: *flt_v2

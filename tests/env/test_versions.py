@@ -24,6 +24,7 @@ from icub_collab_env.tasks import TASKS
 V0_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
 V1_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V1]
 V2_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V2]
+V3_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS_V3]
 
 #: Plans drawn by the v0 ids at reset(seed=0) and reset(seed=1) on the committed v0 code:
 #: (target index, style, dwell, duration, release time, stop point, bump). They depend only on
@@ -63,6 +64,10 @@ V0_DIGEST_VERSIONS = ("4.0.1", "2.4.6")
 #: The same over the three v1 ids, measured on the committed v1 code before v2 was added
 #: (``git archive`` of that commit), with the same versions.
 V1_DIGEST = "0f1dd64d76a95fcd29e3e270c3a522b0363dd0a2c0e32981f493f0cde40a9cc5"
+
+#: The same over the three v2 ids, measured on the committed v2 code before v3 was added (a
+#: worktree of that commit), with the same versions.
+V2_DIGEST = "59e31cb52ed799633f5af3a17f78032064bbef168ad335c95fcf5a9af76586c9"
 
 
 def rollout_digest(env_ids) -> str:
@@ -105,7 +110,10 @@ def test_v1_ids_registered_like_v0():
         assert spec1.kwargs == {"task": t1, "human_calibration": "v1"}
         assert spec0.kwargs == {"task": t0}
     assert icub_collab_env.ALL_ENV_IDS == (
-        icub_collab_env.ENV_IDS + icub_collab_env.ENV_IDS_V1 + icub_collab_env.ENV_IDS_V2
+        icub_collab_env.ENV_IDS
+        + icub_collab_env.ENV_IDS_V1
+        + icub_collab_env.ENV_IDS_V2
+        + icub_collab_env.ENV_IDS_V3
     )
     assert make(V1_IDS[0]).unwrapped.human.calibration == "v1"
     assert make(V0_IDS[0]).unwrapped.human.calibration == "v0"
@@ -140,6 +148,13 @@ def test_v1_rollouts_bit_for_bit():
     if versions != V0_DIGEST_VERSIONS:
         pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
     assert rollout_digest(V1_IDS) == V1_DIGEST
+
+
+def test_v2_rollouts_bit_for_bit():
+    versions = (mujoco.__version__, np.__version__)
+    if versions != V0_DIGEST_VERSIONS:
+        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
+    assert rollout_digest(V2_IDS) == V2_DIGEST
 
 
 def test_v2_ids_registered_like_v1():

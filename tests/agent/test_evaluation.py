@@ -135,7 +135,7 @@ def test_evaluate_script_json_schema(tmp_path):
     check_rows(rows, ["promp", "hold", "oracle"], [0.4], 2)
     meta = json.loads((tmp_path / "eval.config.json").read_text())
     assert meta["seed"] == 7 and meta["episodes"] == 2
-    assert "icub_collab_env/Heights-v2" in meta["config"]  # short names: the latest version
+    assert "icub_collab_env/Heights-v3" in meta["config"]  # short names: the latest version
     eps = json.loads((tmp_path / "eval.episodes.json").read_text())
     assert len(eps) == 6 and {"seed", "target", "success", "goal_error_m"} <= set(eps[0])
     assert "| promp |" in markdown_table(rows)

@@ -74,8 +74,11 @@ PATH_EXTREME_TOL = {("v1", "FLT"): 0.05, ("v2", "FLT"): 0.06, ("v2", "heights"):
 #: maximum is 0.45 s against 0.42 recorded on this seed block (0.41 on seeds 1000..).
 DWELL_EXTREME_TOL = {"v2": 0.04}
 
+#: v3 redraws the v2 person until the plan lies inside the recorded ranges: no tolerance.
+assert not any(version == "v3" for version, _ in PATH_EXTREME_TOL) and "v3" not in DWELL_EXTREME_TOL
 
-@pytest.fixture(scope="module", params=["v1", "v2"])
+
+@pytest.fixture(scope="module", params=["v1", "v2", "v3"])
 def refitted_comparison(request, seed_data):
     version = request.param
     return version, F.compare(seed_data, n_per_target=20, seed=0, version=version)
@@ -98,6 +101,23 @@ def test_refitted_statistics_within_recorded_ranges(refitted_comparison, task):
             assert abs(sim[f"{key}_median"] - med) <= 0.25 * med, where
         assert abs(sim["end_std_m"] - rec["end_std_m"]) <= 0.003, f"{task}/{cls} end std"
         assert res["stop_error_within_3cm"] >= 0.95
+
+
+@pytest.mark.parametrize("task", ["heights", "FLT"])
+def test_v3_ranges_are_the_recorded_ones(seed_data, task):
+    """The ranges calibration v3 keeps its person in are those of the recorded classes."""
+    from icub_collab_env.tasks import TASKS
+
+    _, classes = F.RECORDED_TASKS[task]
+    for target, cls in zip(TASKS[task].human_v1, classes, strict=True):
+        rec = summarise(load_class(seed_data / task / cls))
+        for field, key, digits in (
+            ("path_range_m", "path_length_m", 4),
+            ("dwell_range_s", "dwell_s", 2),
+            ("duration_range_s", "duration_s", 2),
+        ):
+            lo, hi = getattr(target, field)
+            assert (lo, hi) == (round(rec[f"{key}_min"], digits), round(rec[f"{key}_max"], digits))
 
 
 def _reach(shape=None, dwell=20, n=150):

@@ -1,4 +1,4 @@
-"""Env versions (issue 3): v0 and v1 stay bit for bit, v1 and v2 (refitted humans) conform."""
+"""Env versions (issue 3): v0, v1 and v2 stay bit for bit; the refitted humans conform."""
 
 import hashlib
 import warnings
@@ -17,6 +17,7 @@ from icub_collab_env.human import (
     ScriptedHuman,
     beta_phase,
     min_jerk,
+    path_points,
     skewed_phase,
 )
 from icub_collab_env.tasks import TASKS
@@ -191,6 +192,68 @@ def test_v2_plans_share_v1_draws_and_draw_recorded_shapes(env_id):
         drawn = np.stack([p2.bump, p2.bump2])
         assert np.all(np.abs(drawn - mean) <= 6 * std + 1e-12)
         assert p1.bump2 is None
+
+
+def test_v3_ids_registered_for_the_recorded_tasks():
+    assert [t for _, t, _ in icub_collab_env.ENV_IDS_V3] == ["heights", "FLT"]
+    for e3, t3, s3 in icub_collab_env.ENV_IDS_V3:
+        e2 = e3.replace("-v3", "-v2")
+        assert gym.spec(e3).kwargs == {"task": t3, "human_calibration": "v3"}
+        assert gym.spec(e3).max_episode_steps == gym.spec(e2).max_episode_steps == s3
+    latest = {t: e for e, t, _ in icub_collab_env.LATEST_ENV_IDS}
+    assert latest == {
+        "heights": "icub_collab_env/Heights-v3",
+        "FLT": "icub_collab_env/FLT-v3",
+        "sorting": "icub_collab_env/Sorting-v2",
+    }
+    assert make(V3_IDS[0]).unwrapped.human.styles is STYLES_V2
+
+
+def _planned_length(plan) -> float:
+    points = path_points(plan.start, plan.stop, plan.bump, plan.bump2, np.linspace(0, 1, 201))
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+@pytest.mark.parametrize("env_id", V3_IDS)
+def test_v3_keeps_v2_plans_inside_the_recorded_ranges_and_redraws_the_others(env_id):
+    """A v3 plan is the v2 plan of the seed when that one lies inside, else a redrawn one."""
+    from icub_collab_env.human import V3_PATH_MARGIN_M
+
+    v3, v2 = make(env_id), make(env_id.replace("-v3", "-v2"))
+    spec = v3.unwrapped.task_spec
+    kept = redrawn = 0
+    for seed in range(60):
+        opts = {"full_demo": True}
+        _, i3 = v3.reset(seed=seed, options=opts)
+        _, i2 = v2.reset(seed=seed, options=opts)
+        p3, p2 = v3.unwrapped.human.plan_, v2.unwrapped.human.plan_
+        assert i3["target_index"] == i2["target_index"] and p3.style == p2.style
+        lo, hi = spec.human_v1[i3["target_index"]].path_range_m
+        lo, hi = lo + V3_PATH_MARGIN_M[0], hi - V3_PATH_MARGIN_M[1]
+        assert lo <= _planned_length(p3) <= hi
+        if np.array_equal(p3.stop, p2.stop):
+            kept += 1
+            np.testing.assert_array_equal(p3.bump, p2.bump)
+            np.testing.assert_array_equal(p3.bump2, p2.bump2)
+        else:
+            redrawn += 1
+            # redrawn only when v2's path was outside
+            assert not lo <= _planned_length(p2) <= hi
+    # most plans are v2's; the others show that the ranges bind (a negative control)
+    assert kept >= 40 and redrawn >= 1
+
+
+def test_v3_sorting_has_no_recorded_ranges_so_plans_are_v2s():
+    a = ICubCollabEnv(task="sorting", human_calibration="v3")
+    b = ICubCollabEnv(task="sorting", human_calibration="v2")
+    for seed in range(6):
+        a.reset(seed=seed)
+        b.reset(seed=seed)
+        pa, pb = a.human.plan_, b.human.plan_
+        assert (pa.style, pa.dwell, pa.duration, pa.release_time) == (
+            pb.style, pb.dwell, pb.duration, pb.release_time
+        )  # fmt: skip
+        np.testing.assert_array_equal(pa.stop, pb.stop)
 
 
 def test_beta_phase():

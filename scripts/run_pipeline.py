@@ -17,7 +17,7 @@ episodes use seeds from ``seed + 10000`` on, so no test episode is a training on
 
 Example::
 
-    python scripts/run_pipeline.py                      # default size, about 3 minutes on 2 cores
+    python scripts/run_pipeline.py                      # default size, about 5 minutes on 2 cores
     python scripts/run_pipeline.py --env FLT --per-task 40 --episodes 90 --out results/flt
 """
 

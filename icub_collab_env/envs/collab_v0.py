@@ -193,8 +193,9 @@ class ICubCollabEnv(gym.Env):
     `ScriptedHuman` parameters (stiffness, damping, saturation, offsets, bump, tremor). The
     figures above are calibration v0; the v1 ids use `human_calibration="v1"` (Version History),
     where the per-target scatter and bump of `TaskSpec.human_v1` replace the offsets and the
-    bump fraction, and the v2 ids `human_calibration="v2"`, which adds the recorded speed
-    profiles and path shapes.
+    bump fraction, the v2 ids `human_calibration="v2"`, which adds the recorded speed
+    profiles and path shapes, and the v3 ids `human_calibration="v3"`, which keeps the v2
+    person within the recorded ranges.
 
     ## Rewards
 
@@ -249,7 +250,7 @@ class ICubCollabEnv(gym.Env):
     | `release_range` | tuple | `(0.2, 0.6)` | default release fractions |
     | `reset_noise_scale` | float | `0.01` | rad |
     | `human_kwargs` | dict or None | `None` | passed to `ScriptedHuman` |
-    | `human_calibration` | str | `"v0"` | `"v0"`, `"v1"` or `"v2"` (see Version History) |
+    | `human_calibration` | str | `"v0"` | `"v0"`, `"v1"`, `"v2"` or `"v3"` (Version History) |
     | `width` | int | `640` | render width |
     | `height` | int | `480` | render height |
     | `camera_name` | str | `"side"` | render camera |
@@ -264,6 +265,19 @@ class ICubCollabEnv(gym.Env):
 
     ## Version History
 
+    - v3 (`Heights-v3`, `FLT-v3`; `human_calibration="v3"`): the v2 person kept within the
+      recorded support. After the v2 draws, the stopping point and path shape are redrawn while
+      the planned path length lies outside the recorded range of the class
+      (`TargetHuman.path_range_m`, less 3 / 6 mm at the lower / upper end for what the
+      follower adds), and the dwell and duration while the planned 5 mm onset or the planned
+      recording length lies outside the recorded dwell or duration range (`dwell_range_s`,
+      `duration_range_s`). So a v3 episode whose first draw lies inside (68-95 % of them,
+      depending on the class) is the v2 episode of the same seed; robot, spaces, reward and
+      time limits are v2's. Why: in v2 a few simulated extremes fell outside the recorded
+      ones (heights/bottom shortest path 6.2 cm against 6.9, FLT/left longest 23.4 against
+      22.2, heights/middle longest dwell 0.45 s against 0.42; `docs/env.md`, "v3"). No sorting
+      person was recorded, so there is no `Sorting-v3`; `human_calibration="v3"` on `sorting`
+      is v2.
     - v2 (`Heights-v2`, `FLT-v2`, `Sorting-v2`; `human_calibration="v2"`): the v1 person with the
       speed profile and the path shape refitted to what a recogniser sees in the first 20-40 %
       of a recording. Everything else (durations, dwell, stopping point, robot, spaces, reward,

@@ -56,7 +56,7 @@ ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.LATEST_EN
 
 
 def resolve_env(name: str) -> str:
-    """Env id from an id or a short task name (``heights``, ``flt``, ``sorting``: the latest ids)."""
+    """Env id from an id or a short task name (``heights``, ``flt``, ``sorting``: latest ids)."""
     ids = [e for e, _, _ in icub_collab_env.ALL_ENV_IDS]
     if name in ids:
         return name

@@ -222,6 +222,7 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
         bars.legend(fontsize=7, loc="upper left")
     for ax in (side, top):
         ax.xaxis.set_major_locator(plt.MaxNLocator(3))
+        ax.tick_params(axis="x", labelrotation=30, labelsize=8)  # narrow axes: no overlap
     fig.suptitle(
         f"{env_id.split('/')[-1]}: person aims at '{res.target}' ({res.style}), lets go at "
         f"{100 * release:.0f} %; agent executes '{task}'; final goal error "

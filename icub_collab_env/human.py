@@ -6,7 +6,7 @@ hand toward a goal orientation the same way. Person styles differ in speed (up t
 each episode draws a person-specific stopping point near the target, end-point scatter and a
 small tremor. All randomness comes from the generator passed to :meth:`ScriptedHuman.plan`.
 
-Three calibrations exist (``ScriptedHuman(calibration=...)``, the env's ``human_calibration``):
+Four calibrations exist (``ScriptedHuman(calibration=...)``, the env's ``human_calibration``):
 ``"v0"``, the first release, used by the ``-v0`` ids and kept bit for bit; ``"v1"``, refitted
 so that the durations, path lengths, initial dwell and end-point scatter of simulated full
 demonstrations lie within the recorded ranges (``docs/env.md``). v1 adds an earlier velocity
@@ -15,10 +15,10 @@ duration factors, end-point scatter and path-bump amplitudes (:class:`TargetHuma
 tremor; and ``"v2"``, v1 with the recorded speed profiles per person (:func:`beta_phase`,
 :data:`STYLES_V2`) and the recorded mean path shape per target (``TargetHuman.path_mean``), so
 that the first 20-40 % of a movement looks like the recorded ones; ``"v3"``, v2 whose person
-stays within the recorded support: a plan whose path length or initial dwell would fall outside
-the recorded range of its class (``TargetHuman.path_range_m`` / ``dwell_range_s``) is redrawn
-(:meth:`ScriptedHuman.plan`), so that a v3 episode whose first draw lies inside is the v2 episode
-of the same seed.
+stays within the recorded support: a plan whose path length, initial dwell or recording length
+would fall outside the recorded range of its class (``TargetHuman.path_range_m``,
+``dwell_range_s``, ``duration_range_s``) is redrawn (:meth:`ScriptedHuman.plan`), so that a v3
+episode whose first draw lies inside is the v2 episode of the same seed.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 #!/bin/bash
 # Regenerates every committed issue-6 result on icub_collab_env/Heights-v0, one process at a
 # time (about 90 minutes on the 2-core development machine, plus about 2.5 hours for the
-# aimed-budget runs and 2.5 hours for RecurrentPPO at 10^6 steps). The tables and figures alone are
+# aimed-budget runs, 2.5 hours for RecurrentPPO at 10^6 steps and 3 hours for the bounds at
+# their aimed budgets). The tables and figures alone are
 # regenerated from the committed JSONs in seconds by `python scripts/compare.py`.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -50,6 +51,16 @@ done
 for s in 0 1 2; do
   $PY scripts/train_rl.py --algo recurrent_ppo --env $ENV --timesteps 1000000 --seed $s \
       --out "$R/recurrent_ppo@1000000/seed$s" --eval-episodes 30 --no-progress
+done
+
+# The lower and upper bounds at the aimed budgets (fourth session): PPO without history at 10^6
+# steps and SAC + HER at 2x10^5 steps per seed (16-30 and 35-45 min per seed on the shared
+# cores).
+for s in 0 1 2; do
+  $PY scripts/train_rl.py --algo ppo_nohist --env $ENV --timesteps 1000000 --seed $s \
+      --out "$R/ppo_nohist@1000000/seed$s" --eval-episodes 30 --no-progress
+  $PY scripts/train_rl.py --algo sac_her --env $ENV --timesteps 200000 --seed $s \
+      --out "$R/sac_her@200000/seed$s" --eval-episodes 30 --no-progress
 done
 
 $PY scripts/compare.py

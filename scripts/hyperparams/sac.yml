@@ -35,3 +35,9 @@ icub_collab_env/Heights-v2:
 
 icub_collab_env/FLT-v2:
   <<: *defaults
+
+icub_collab_env/Heights-v3:
+  <<: *defaults
+
+icub_collab_env/FLT-v3:
+  <<: *defaults

@@ -314,6 +314,17 @@ def path_points(
     return pos if bump2 is None else pos + np.sin(2 * np.pi * s) * bump2
 
 
+def planned_path_length(
+    start: NDArray[np.float64],
+    stop: NDArray[np.float64],
+    bump: NDArray[np.float64],
+    bump2: NDArray[np.float64] | None,
+) -> float:
+    """Length (m) of the planned path (:func:`path_points` on a 201-point phase grid)."""
+    points = path_points(start, stop, bump, bump2, _PLAN_GRID)
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
 def _inside(value: float, bounds: tuple[float, float], margins: tuple[float, float]) -> bool:
     """Whether ``value`` lies ``margins`` inside the lower and upper ``bounds`` (calibration v3)."""
     return bounds[0] + margins[0] <= value <= bounds[1] - margins[1]
@@ -601,8 +612,7 @@ class ScriptedHuman:
             start_arr = np.asarray(start, dtype=float)
             if target.path_range_m is not None:
                 for _ in range(V3_MAX_DRAWS - 1):
-                    points = path_points(start_arr, stop, shape[0], shape[1], _PLAN_GRID)
-                    length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+                    length = planned_path_length(start_arr, stop, shape[0], shape[1])
                     if _inside(length, target.path_range_m, V3_PATH_MARGIN_M):
                         break
                     stop, shape = draw_path()

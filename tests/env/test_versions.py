@@ -17,7 +17,7 @@ from icub_collab_env.human import (
     ScriptedHuman,
     beta_phase,
     min_jerk,
-    path_points,
+    planned_path_length,
     skewed_phase,
 )
 from icub_collab_env.tasks import TASKS
@@ -137,25 +137,15 @@ def test_v0_plans_unchanged(env_id):
         assert p.skew == 1.0
 
 
-def test_v0_rollouts_bit_for_bit():
+@pytest.mark.parametrize(
+    "env_ids, digest", [(V0_IDS, V0_DIGEST), (V1_IDS, V1_DIGEST), (V2_IDS, V2_DIGEST)],
+    ids=["v0", "v1", "v2"],
+)  # fmt: skip
+def test_rollouts_bit_for_bit(env_ids, digest):
     versions = (mujoco.__version__, np.__version__)
     if versions != V0_DIGEST_VERSIONS:
         pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
-    assert rollout_digest(V0_IDS) == V0_DIGEST
-
-
-def test_v1_rollouts_bit_for_bit():
-    versions = (mujoco.__version__, np.__version__)
-    if versions != V0_DIGEST_VERSIONS:
-        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
-    assert rollout_digest(V1_IDS) == V1_DIGEST
-
-
-def test_v2_rollouts_bit_for_bit():
-    versions = (mujoco.__version__, np.__version__)
-    if versions != V0_DIGEST_VERSIONS:
-        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
-    assert rollout_digest(V2_IDS) == V2_DIGEST
+    assert rollout_digest(env_ids) == digest
 
 
 def test_v2_ids_registered_like_v1():
@@ -210,8 +200,7 @@ def test_v3_ids_registered_for_the_recorded_tasks():
 
 
 def _planned_length(plan) -> float:
-    points = path_points(plan.start, plan.stop, plan.bump, plan.bump2, np.linspace(0, 1, 201))
-    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+    return planned_path_length(plan.start, plan.stop, plan.bump, plan.bump2)
 
 
 @pytest.mark.parametrize("env_id", V3_IDS)

@@ -180,7 +180,7 @@ CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, object]]] = {
 #: lower and upper ends of the class's recorded range, and its planned 5 mm onset these times (s)
 #: inside the recorded dwell range. The margins cover what the physical follower adds to the
 #: plan, measured on 120 v2 demonstrations: the path is 0-3 mm longer than planned on average
-#: (-4 to +7 mm), the onset 10-40 ms later than planned.
+#: (-4 to +7 mm), the onset 10-40 ms later than planned (``docs/results/env/v3_checks.py``).
 V3_PATH_MARGIN_M = (0.003, 0.006)
 V3_DWELL_MARGIN_S = (0.0, 0.02)
 
@@ -189,8 +189,8 @@ V3_DWELL_MARGIN_S = (0.0, 0.02)
 V3_DURATION_MARGIN_S = (0.0, 0.01)
 
 #: Calibration v3: draws tried before the last one is kept. At least 74 % of the first path draws
-#: and 86 % of the first timing draws are accepted on every recorded class (600 plans per task),
-#: so the cap is not reached in practice.
+#: and 86 % of the first timing draws are accepted on every recorded class (600 plans per task,
+#: ``docs/results/env/v3_checks.py acceptance``), so the cap is not reached in practice.
 V3_MAX_DRAWS = 64
 
 #: Points on the phase grid on which calibration v3 measures a planned path.

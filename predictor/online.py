@@ -88,7 +88,7 @@ class IntentionPredictor:
         self.sticky = sticky
         od = model._onset_dims(model.n_dims_)
         self._onset_cols = [self.dims.index(d) for d in od if d in self.dims]
-        self._basis = model.promps_[model.tasks_[0]].basis
+        self._basis = model.promps_[model.components_[0]].basis
         self.reset()
 
     def reset(self) -> None:

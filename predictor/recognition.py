@@ -72,13 +72,21 @@ class Recognition:
         Log marginal likelihood of the block under each task (duration marginalised for
         ``bayes``, at the estimated duration otherwise).
     durations : dict of str to DurationEstimate
-        Duration estimate under each task.
+        Duration estimate under each task (under its most probable component).
+    components : dict of str to str
+        Most probable component of each task (``IntentionModel.components_``); empty when the
+        model has one component per task.
     """
 
     tasks: tuple[str, ...]
     posterior: NDArray[np.float64]
     log_evidence: NDArray[np.float64]
     durations: dict[str, DurationEstimate] = field(repr=False)
+    components: dict[str, str] = field(default_factory=dict, repr=False)
+
+    def component(self, task: str) -> str:
+        """Return the most probable component of ``task`` (the task itself with one component)."""
+        return self.components.get(task, task)
 
     @property
     def map_task(self) -> str:
@@ -504,12 +512,32 @@ class IntentionModel:
         demonstration. The duration T then runs from the onset to the arrival, the phase is
         clipped at 1 during the wait at the goal, and the predicted end adds the task's median
         wait (as a fraction of T). None: the movement lasts until the last sample.
+    n_components : int
+        Speed components per task. The demonstrations of a task are split into this many
+        groups by quantiles of their log recording length (how fast the person moves), each
+        with its own ProMP and duration prior; the evidence of a task is the mixture
+        ``log sum_c pi_c p(y | c)`` over its components, with ``pi_c`` the component's share
+        of the task's demonstrations, and a prediction follows the task's most probable
+        component. One ProMP per task mixes fast and slow people into one weight
+        distribution whose early part cannot tell a fast short reach from a slow long one.
+    min_component_demos : int
+        Fewest demonstrations per component: a task gets
+        ``min(n_components, n_demos // min_component_demos)`` components (at least one).
 
     Attributes
     ----------
     tasks_ : tuple of str
+    components_ : tuple of str
+        Names of the fitted units: the task names with one component per task, else
+        ``"task|c"`` for component c of a task.
+    component_task_ : dict of str to str
+        Task of each unit of ``components_``.
+    component_log_weight_ : dict of str to float
+        Log share of its task's demonstrations of each unit.
     promps_ : dict of str to ProMP
+        The ProMP of each unit of ``components_``.
     duration_priors_ : dict of str to LogNormalPrior or OnsetDurationPrior
+        The duration prior of each unit.
     grid_ : ndarray, shape (n_durations,)
     n_dims_ : int
 
@@ -561,6 +589,8 @@ class IntentionModel:
         noise_time_constant: float | None = None,
         onset_evidence: bool = False,
         arrival_threshold: float | None = None,
+        n_components: int = 1,
+        min_component_demos: int = 25,
     ) -> None:
         self.n_basis = n_basis
         self.width = width
@@ -582,6 +612,8 @@ class IntentionModel:
         self.noise_time_constant = noise_time_constant
         self.onset_evidence = onset_evidence
         self.arrival_threshold = arrival_threshold
+        self.n_components = n_components
+        self.min_component_demos = min_component_demos
 
     # ------------------------------------------------------------------ learning
     def _onset_dims(self, n_dims: int) -> list[int]:
@@ -618,13 +650,25 @@ class IntentionModel:
             )
         if not (np.isfinite(self.noise_inflation) and self.noise_inflation > 0):
             raise ValueError(f"noise_inflation must be > 0, got {self.noise_inflation!r}")
+        if not (isinstance(self.n_components, int | np.integer) and self.n_components >= 1):
+            raise ValueError(f"n_components must be an integer >= 1, got {self.n_components!r}")
+        if not (
+            isinstance(self.min_component_demos, int | np.integer) and self.min_component_demos >= 2
+        ):
+            raise ValueError(
+                f"min_component_demos must be an integer >= 2, got {self.min_component_demos!r}"
+            )
         self.tasks_ = tuple(demos)
+        self.components_: tuple[str, ...] = ()
+        self.component_task_: dict[str, str] = {}
+        self.component_log_weight_: dict[str, float] = {}
         self.promps_: dict[str, ProMP] = {}
         self.duration_priors_: dict[str, LogNormalPrior] = {}
         self.train_: dict[str, tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]] = {}
         self.end_dwell_ratio_: dict[str, float] = {}
         n_dims = None
         all_durations = []
+        units = []
         for task in self.tasks_:
             try:
                 ys, ts = check_trajectories(
@@ -634,50 +678,81 @@ class IntentionModel:
                 raise ValueError(f"task {task!r}: {exc}") from exc
             n_dims = ys[0].shape[1]
             ts = [t - t[0] for t in ts]
-            od = self._onset_dims(n_dims)
-            if self.relative_to_start:
-                ys = [self._shift(y, od, y[0, od]) for y in ys]
-            onsets = np.zeros(len(ys))
-            if self.onset_threshold is not None:
-                for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
-                    on = detect_onset(t, y[:, od], self.onset_threshold)
-                    # a demonstration that never leaves its start keeps the onset at 0
-                    onsets[i] = 0.0 if on is None or on >= t[-1] else on
-            ends = None
-            if self.arrival_threshold is not None:
-                ends = np.empty(len(ys))
-                for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
-                    far = np.flatnonzero(
-                        np.linalg.norm(y[:, od] - y[-1, od], axis=1) > self.arrival_threshold
-                    )
-                    k = far[-1] + 1 if far.size else len(t) - 1
-                    ends[i] = max(t[min(k, len(t) - 1)], onsets[i] + 2 * (t[1] - t[0]))
-                    ends[i] = min(ends[i], t[-1])
-            promp = ProMP(
-                n_basis=self.n_basis,
-                width=self.width,
-                layout=self.layout,
-                prior_strength=self.prior_strength,
-            )
-            try:
-                promp.fit(ys, ts, onsets=onsets, ends=ends)
-            except ValueError as exc:
-                raise ValueError(f"task {task!r}: {exc}") from exc
-            self.promps_[task] = promp
-            if self.onset_threshold is not None and self.onset_prior:
-                self.duration_priors_[task] = OnsetDurationPrior.fit(
-                    promp.onsets_, promp.durations_
-                )
-            else:
-                self.duration_priors_[task] = LogNormalPrior.fit(promp.durations_)
-            self.train_[task] = (ys, ts)
-            all_durations.append(promp.durations_)
-            self.end_dwell_ratio_[task] = float(np.median(promp.end_dwells_ / promp.durations_))
+            groups = self._component_groups(ts)
+            names = [task] if len(groups) == 1 else [f"{task}|{g}" for g in range(len(groups))]
+            ratios = []
+            for name, idx in zip(names, groups, strict=True):
+                try:
+                    self._fit_unit(name, [ys[i] for i in idx], [ts[i] for i in idx])
+                except ValueError as exc:
+                    raise ValueError(f"task {task!r}: {exc}") from exc
+                pm = self.promps_[name]
+                units.append(name)
+                self.component_task_[name] = task
+                self.component_log_weight_[name] = float(np.log(len(idx) / len(ys)))
+                all_durations.append(pm.durations_)
+                ratios.append(pm.end_dwells_ / pm.durations_)
+            # the task's own ratio (public end_dwell and duration_of_span): over all its demos
+            self.end_dwell_ratio_[task] = float(np.median(np.concatenate(ratios)))
+        self.components_ = tuple(units)
         self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
         self._longest = None
         return self
+
+    def _component_groups(self, ts: list[NDArray[np.float64]]) -> list[NDArray[np.intp]]:
+        """Return the indices of a task's demonstrations in each speed component.
+
+        ``min(n_components, n // min_component_demos)`` groups (at least one) by quantiles of
+        the log recording length, so that each component keeps enough demonstrations.
+        """
+        n_groups = max(1, min(int(self.n_components), len(ts) // int(self.min_component_demos)))
+        if n_groups == 1:
+            return [np.arange(len(ts))]
+        log_len = np.log([max(float(t[-1]), 1e-9) for t in ts])
+        bounds = np.quantile(log_len, np.linspace(0.0, 1.0, n_groups + 1)[1:-1])
+        label = np.searchsorted(bounds, log_len)
+        return [np.flatnonzero(label == g) for g in range(n_groups)]
+
+    def _fit_unit(
+        self, name: str, ys: list[NDArray[np.float64]], ts: list[NDArray[np.float64]]
+    ) -> None:
+        """Fit the ProMP and duration prior of one task (or one component of a task)."""
+        n_dims = ys[0].shape[1]
+        od = self._onset_dims(n_dims)
+        if self.relative_to_start:
+            ys = [self._shift(y, od, y[0, od]) for y in ys]
+        onsets = np.zeros(len(ys))
+        if self.onset_threshold is not None:
+            for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
+                on = detect_onset(t, y[:, od], self.onset_threshold)
+                # a demonstration that never leaves its start keeps the onset at 0
+                onsets[i] = 0.0 if on is None or on >= t[-1] else on
+        ends = None
+        if self.arrival_threshold is not None:
+            ends = np.empty(len(ys))
+            for i, (y, t) in enumerate(zip(ys, ts, strict=True)):
+                far = np.flatnonzero(
+                    np.linalg.norm(y[:, od] - y[-1, od], axis=1) > self.arrival_threshold
+                )
+                k = far[-1] + 1 if far.size else len(t) - 1
+                ends[i] = max(t[min(k, len(t) - 1)], onsets[i] + 2 * (t[1] - t[0]))
+                ends[i] = min(ends[i], t[-1])
+        promp = ProMP(
+            n_basis=self.n_basis,
+            width=self.width,
+            layout=self.layout,
+            prior_strength=self.prior_strength,
+        )
+        promp.fit(ys, ts, onsets=onsets, ends=ends)
+        self.promps_[name] = promp
+        if self.onset_threshold is not None and self.onset_prior:
+            self.duration_priors_[name] = OnsetDurationPrior.fit(promp.onsets_, promp.durations_)
+        else:
+            self.duration_priors_[name] = LogNormalPrior.fit(promp.durations_)
+        self.train_[name] = (ys, ts)
+        self.end_dwell_ratio_[name] = float(np.median(promp.end_dwells_ / promp.durations_))
 
     @staticmethod
     def _shift(y: NDArray[np.float64], cols: list[int], origin: NDArray[np.float64]):
@@ -763,7 +838,7 @@ class IntentionModel:
     ) -> BlockStats:
         grid = self.grid_
         on = tt[-1] if onset is None else onset
-        basis = self.promps_[self.tasks_[0]].basis
+        basis = self.promps_[self.components_[0]].basis
         if skip_ruled_out and self.noise_time_constant is None and onset is not None:
             # candidates shorter than the elapsed movement are ruled out (BlockStats.allowed):
             # compute the statistics of the others only
@@ -872,13 +947,13 @@ class IntentionModel:
             pre = ("stacked_pre", dims, raw, float(self.noise_inflation))
             if pre in self._chol_cache:
                 return self._chol_cache[pre]
-        noise = np.stack([self._noise(k)[list(dims)] for k in self.tasks_])
+        noise = np.stack([self._noise(k)[list(dims)] for k in self.components_])
         key = ("stacked", dims, noise.tobytes())
         if key not in self._chol_cache:
             from scipy.linalg import solve_triangular
 
             mus, precs, logdets, bounds = [], [], [], []
-            for i, k in enumerate(self.tasks_):
+            for i, k in enumerate(self.components_):
                 mu, chol = self._sub_prior(k, dims)
                 p = mu.size
                 m = p // len(dims)
@@ -923,10 +998,10 @@ class IntentionModel:
         if dims not in cache:
             if not set(dims) <= set(obs_dims):
                 raise ValueError(f"dims {dims} must be among the observed dims {obs_dims}")
-            n_tasks = len(self.tasks_)
+            n_tasks = len(self.components_)
             cache[dims] = (np.full((n_tasks, n_grid), -np.inf), np.zeros((n_tasks, n_grid), bool))
         lls, done = cache[dims]
-        k = self.tasks_.index(task)
+        k = self.components_.index(task)
         if adaptive:
             key = ("adaptive", dims)
             if key not in cache:
@@ -964,13 +1039,13 @@ class IntentionModel:
         lls, done = st.__dict__["_ll_cache"][dims]
         cand = np.flatnonzero(candidates)
         stride = int(self.adaptive_stride)
-        n_tasks, nc = len(self.tasks_), cand.size
+        n_tasks, nc = len(self.components_), cand.size
         if stride <= 1 or nc <= 2 * stride:
             todo = candidates[None] & ~done
             if todo.any():
                 self._eval_pairs(st, obs_dims, dims, *np.nonzero(todo))
             return lls
-        logw = np.stack([self._log_weights(t, st)[0][cand] for t in self.tasks_])  # (K, nc)
+        logw = np.stack([self._log_weights(t, st)[0][cand] for t in self.components_])  # (K, nc)
         ev = np.zeros((n_tasks, nc), bool)
         ev[:, ::stride] = True
         ev[:, -1] = True
@@ -1126,13 +1201,26 @@ class IntentionModel:
         method = check_method(self.duration_method if method is None else method)
         obs_dims = list(range(self.n_dims_)) if obs_dims is None else [int(d) for d in obs_dims]
         durs, ev = {}, []
-        for task in self.tasks_:
-            est, e = self._estimate(task, method, obs_dims, st)
-            durs[task] = est
+        for unit in self.components_:
+            est, e = self._estimate(unit, method, obs_dims, st)
+            durs[unit] = est
             ev.append(e)
         ev = np.asarray(ev)
-        post = np.exp(ev - logsumexp(ev))
-        return Recognition(self.tasks_, post, ev, durs)
+        if self.components_ == self.tasks_:
+            post = np.exp(ev - logsumexp(ev))
+            return Recognition(self.tasks_, post, ev, durs)
+        # a task's evidence is the mixture over its components (weights: their shares)
+        ev = ev + np.array([self.component_log_weight_[u] for u in self.components_])
+        task_ev, best = [], {}
+        for task in self.tasks_:
+            idx = [i for i, u in enumerate(self.components_) if self.component_task_[u] == task]
+            task_ev.append(logsumexp(ev[idx]))
+            best[task] = self.components_[idx[int(np.argmax(ev[idx]))]]
+        task_ev = np.asarray(task_ev)
+        post = np.exp(task_ev - logsumexp(task_ev))
+        return Recognition(
+            self.tasks_, post, task_ev, {k: durs[best[k]] for k in self.tasks_}, best
+        )
 
     def _skips_ruled_out(self, method: str | None) -> bool:
         """Whether the estimator never looks at candidates the block rules out."""
@@ -1164,8 +1252,9 @@ class IntentionModel:
         total = np.array([logsumexp(ev[:, k]) for k in range(ev.shape[1])]) - np.log(len(recs))
         best = np.argmax(ev, axis=0)
         durs = {k: recs[int(best[i])].durations[k] for i, k in enumerate(self.tasks_)}
+        comps = {k: recs[int(best[i])].component(k) for i, k in enumerate(self.tasks_)}
         post = np.exp(total - logsumexp(total))
-        return Recognition(self.tasks_, post, total, durs)
+        return Recognition(self.tasks_, post, total, durs, comps)
 
     # ------------------------------------------------------------------ public inference
     def recognise(
@@ -1233,7 +1322,7 @@ class IntentionModel:
             return float(span)
         ratio = self.end_dwell_ratio_.get(task) if task is not None else None
         if ratio is None:
-            ratio = float(np.median(list(self.end_dwell_ratio_.values())))
+            ratio = float(np.median([self.end_dwell_ratio_[k] for k in self.tasks_]))
         return float(span) / (1.0 + ratio)
 
     def _predict_task(
@@ -1345,7 +1434,7 @@ class IntentionModel:
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
         times, mean, cov, t_end, gm, gc = self._predict_task(
-            task, tt, yy, obs_dims, rec.durations[task], n_points
+            rec.component(task), tt, yy, obs_dims, rec.durations[task], n_points
         )
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         times = times + t0
@@ -1364,7 +1453,8 @@ class IntentionModel:
     ) -> Prediction:
         """Mixture of the task predictions weighted by the task posterior.
 
-        Each task's prediction is resampled on a common normalised time axis from the last
+        Each task's prediction (from its most probable component, see ``n_components``) is
+        resampled on a common normalised time axis from the last
         observed sample to its own predicted end; the mixture mean and covariance are the
         moment-matched Gaussian of the mixture (law of total covariance).
 
@@ -1390,7 +1480,8 @@ class IntentionModel:
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         parts = [
-            self._predict_task(k, tt, yy, obs_dims, rec.durations[k], n_points) for k in self.tasks_
+            self._predict_task(rec.component(k), tt, yy, obs_dims, rec.durations[k], n_points)
+            for k in self.tasks_
         ]
         w = rec.posterior
         parts = [(p[0] + t0, *self._unshift(p[1], p[4], y, obs_dims), *p[2:4], p[5]) for p in parts]

@@ -1,18 +1,23 @@
 """Save and load learned models in a versioned, pickle-free ``.npz`` format.
 
-Format ``predictor-model`` version 1: a NumPy ``.npz`` archive (loaded with
+Format ``predictor-model`` version 2: a NumPy ``.npz`` archive (loaded with
 ``allow_pickle=False``) holding
 
-* ``meta``: a JSON string ``{"format": "predictor-model", "version": 1, "class": ...,
-  "params": {...constructor arguments...}, "tasks": [...], "n_dims": D}``;
+* ``meta``: a JSON string ``{"format": "predictor-model", "version": 2, "class": ...,
+  "params": {...constructor arguments...}, "tasks": [...], "n_dims": D}``, and for an
+  :class:`~predictor.recognition.IntentionModel` ``"components"`` (the fitted units,
+  ``IntentionModel.components_``), ``"component_tasks"`` and ``"component_log_weights"``;
 * for a :class:`~predictor.promp.ProMP`: ``weight_mean``, ``weight_cov``, ``noise``,
   ``durations``, ``onsets``, ``weights``, ``end_dwells`` (optional, zeros when absent) and
   ``quaternion_reference`` when set;
-* for an :class:`~predictor.recognition.IntentionModel`: ``grid`` and, for task number k,
-  the ProMP arrays prefixed ``task{k}/``, its duration prior ``task{k}/prior`` (2 values for a
+* for an :class:`~predictor.recognition.IntentionModel`: ``grid`` and, for unit number k
+  of ``components`` (the task number k with one component per task), the ProMP arrays
+  prefixed ``task{k}/``, its duration prior ``task{k}/prior`` (2 values for a
   log-normal prior, 6 for the joint onset/duration prior: mean 2, covariance 4) and its
   training demonstrations ``task{k}/train_y`` (concatenated), ``task{k}/train_t`` and
   ``task{k}/train_len`` (used by the ``model`` duration estimator).
+
+Version 1 files (no components: one unit per task, named as the task) are read too.
 """
 
 from __future__ import annotations
@@ -26,10 +31,12 @@ from .duration import LogNormalPrior, OnsetDurationPrior
 from .promp import ProMP
 from .recognition import IntentionModel
 
-__all__ = ["FORMAT", "VERSION", "load_model", "save_model"]
+__all__ = ["FORMAT", "READABLE_VERSIONS", "VERSION", "load_model", "save_model"]
 
 FORMAT = "predictor-model"
-VERSION = 1
+VERSION = 2
+#: Versions that load_model reads.
+READABLE_VERSIONS = (1, 2)
 
 _PROMP_PARAMS = (
     "n_basis", "width", "layout", "ridge", "prior_strength", "noise", "min_noise",
@@ -40,6 +47,7 @@ _MODEL_PARAMS = (
     "duration_method", "n_durations", "onset_threshold", "onset_dims", "max_dwell",
     "recognition_dims", "duration_dims", "point_estimate", "onset_prior", "relative_to_start",
     "onset_offsets", "noise_time_constant", "onset_evidence", "arrival_threshold",
+    "n_components", "min_component_demos",
 )  # fmt: skip
 
 
@@ -112,7 +120,7 @@ def save_model(model: ProMP | IntentionModel, path: str | Path) -> Path:
     elif isinstance(model, IntentionModel):
         params = {k: _jsonable(getattr(model, k)) for k in _MODEL_PARAMS}
         arrays = {"grid": model.grid_}
-        for k, task in enumerate(model.tasks_):
+        for k, task in enumerate(model.components_):
             arrays.update(_promp_arrays(model.promps_[task], f"task{k}/"))
             prior = model.duration_priors_[task]
             if isinstance(prior, OnsetDurationPrior):
@@ -128,6 +136,9 @@ def save_model(model: ProMP | IntentionModel, path: str | Path) -> Path:
             "params": params,
             "tasks": list(model.tasks_),
             "n_dims": model.n_dims_,
+            "components": list(model.components_),
+            "component_tasks": [model.component_task_[u] for u in model.components_],
+            "component_log_weights": [model.component_log_weight_[u] for u in model.components_],
         }
     else:
         raise TypeError(f"can save a ProMP or an IntentionModel, got {type(model).__name__}")
@@ -161,9 +172,10 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
         raise ValueError(f"{path}: expected a {FORMAT} .npz file ({exc})") from exc
     if meta.get("format") != FORMAT:
         raise ValueError(f"{path}: expected format {FORMAT!r}, got {meta.get('format')!r}")
-    if meta.get("version") != VERSION:
+    if meta.get("version") not in READABLE_VERSIONS:
         raise ValueError(
-            f"{path}: unsupported {FORMAT} version {meta.get('version')!r} (supported: {VERSION})"
+            f"{path}: unsupported {FORMAT} version {meta.get('version')!r} "
+            f"(supported: {', '.join(map(str, READABLE_VERSIONS))})"
         )
     params = meta["params"]
     if meta["class"] == "ProMP":
@@ -172,6 +184,12 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
         raise ValueError(f"{path}: unknown model class {meta['class']!r}")
     model = IntentionModel(**params)
     model.tasks_ = tuple(meta["tasks"])
+    units = tuple(meta.get("components", model.tasks_))
+    model.components_ = units
+    model.component_task_ = dict(zip(units, meta.get("component_tasks", units), strict=True))
+    model.component_log_weight_ = dict(
+        zip(units, meta.get("component_log_weights", [0.0] * len(units)), strict=True)
+    )
     model.n_dims_ = int(meta["n_dims"])
     model.grid_ = np.array(arrays["grid"])
     model.promps_, model.duration_priors_, model.train_ = {}, {}, {}
@@ -182,7 +200,7 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
         "layout": params["layout"],
         "prior_strength": params["prior_strength"],
     }
-    for k, task in enumerate(model.tasks_):
+    for k, task in enumerate(units):
         model.promps_[task] = _promp_from(arrays, pparams, f"task{k}/")
         pr = np.array(arrays[f"task{k}/prior"])
         if pr.size == 6:
@@ -200,6 +218,14 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
             np.split(np.array(arrays[f"task{k}/train_y"]), cuts),
             np.split(np.array(arrays[f"task{k}/train_t"]), cuts),
         )
+    for task in model.tasks_:
+        # a task's own end-dwell ratio, over the demonstrations of all its components
+        ratios = [
+            model.promps_[u].end_dwells_ / model.promps_[u].durations_
+            for u in units
+            if model.component_task_[u] == task
+        ]
+        model.end_dwell_ratio_[task] = float(np.median(np.concatenate(ratios)))
     model._chol_cache = {}
     model._longest = None
     return model

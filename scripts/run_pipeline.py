@@ -164,7 +164,7 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     pred = agent.prediction_
     task = agent.chosen_task
     if pred is not None:
-        pm = model.promps_[task]
+        pm = model.promps_[pred.recognition.component(task)]
         z = np.linspace(0, 1, 100)
         prior = pm.mean_trajectory(z)[:, :3] + (traj[0] if model.relative_to_start else 0.0)
         psd = np.sqrt(np.maximum(np.diagonal(pm.cov_trajectory(z), axis1=1, axis2=2), 0))[:, :3]

@@ -16,7 +16,9 @@ Variants (``--variants``, comma-separated; default all):
 - ``pool``, ``pool-cv``: a logarithmic opinion pool with the phase from the recording start;
 - ``style-mix``, ``dur2-mix``, ``dur3-mix``: one ProMP per target and person style, or per
   target and duration group (2 or 3 quantile groups of the recording length), posteriors
-  summed over a target's components with weights by their counts.
+  summed over a target's components with weights by their counts;
+- ``components``: the same as ``dur3-mix`` through ``IntentionModel(n_components=3)``
+  (``min_component_demos=25``: 3 components from 75 demonstrations per target, else fewer).
 
 Usage::
 
@@ -48,7 +50,7 @@ BASE = dict(
 FRACTIONS = (0.2, 0.3, 0.4, 0.5, 0.6)
 VARIANTS = (
     "base", "noise1e-6", "noise3e-5", "noise1e-4", "ou", "prior5", "kde", "coupled", "pool",
-    "pool-cv", "style-mix", "dur2-mix", "dur3-mix",
+    "pool-cv", "style-mix", "dur2-mix", "dur3-mix", "components",
 )  # fmt: skip
 
 
@@ -171,7 +173,7 @@ def fit(variant: str, train: list):
     cfg = dict(BASE)
     changed = {"noise1e-6": {"noise": 1e-6}, "noise3e-5": {"noise": 3e-5},
                "noise1e-4": {"noise": 1e-4}, "ou": {"noise_time_constant": 0.05},
-               "prior5": {"prior_strength": 5.0}}  # fmt: skip
+               "prior5": {"prior_strength": 5.0}, "components": {"n_components": 3}}  # fmt: skip
     cfg.update(changed.get(variant, {}))
     if variant in ("pool", "pool-cv"):
         members = [cfg, dict(cfg, onset_threshold=None)]
@@ -220,7 +222,7 @@ def main(argv: list[str] | None = None) -> None:
     for variant in args.variants.split(","):
         model = fit(variant, train)
         inner = model.models_[0] if isinstance(model, PooledModel) else model
-        counts = {k: len(inner.train_[k][0]) for k in inner.tasks_}
+        counts = {k: len(inner.train_[k][0]) for k in inner.components_}
         row = []
         for f in FRACTIONS:
             ok = 0

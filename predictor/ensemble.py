@@ -224,3 +224,45 @@ class PooledModel:
         gc = gc + np.einsum("m,mi,mj->ij", a, gd, gd)
         onset = float(a @ np.array([p.onset for p in preds]))
         return Prediction(task, times, mean, cov, end, onset, gm, gc, rec)
+
+    def predict_mixture(
+        self, t: ArrayLike, y: ArrayLike, n_points: int = 50, **kwargs
+    ) -> Prediction:
+        """Mixture over tasks of the pooled predictions, weighted by the pooled posterior.
+
+        The moment-matched Gaussian of the mixture, as ``IntentionModel.predict_mixture``:
+        each task's :meth:`predict` is taken on its own normalised remaining time axis, and
+        its mean is the posterior mean of the continuation, which minimises the expected
+        squared error when the task is uncertain.
+
+        Parameters
+        ----------
+        t : array-like, shape (n,)
+        y : array-like, shape (n, D)
+        n_points : int
+        **kwargs
+            ``dims`` and ``method``, passed to the members.
+
+        Returns
+        -------
+        prediction : Prediction
+            ``task == "mixture"``; ``times`` and ``end_time`` are posterior-weighted.
+        """
+        self._check()
+        preds = [self.predict(t, y, task=k, n_points=n_points, **kwargs) for k in self.tasks_]
+        rec = preds[0].recognition
+        w = rec.posterior
+        means = np.stack([p.mean for p in preds])
+        mean = np.einsum("k,ktd->td", w, means)
+        dev = means - mean
+        cov = np.einsum("k,ktij->tij", w, np.stack([p.cov for p in preds]))
+        cov = cov + np.einsum("k,kti,ktj->tij", w, dev, dev)
+        times = np.einsum("k,kt->t", w, np.stack([p.times for p in preds]))
+        gms = np.stack([p.goal_mean for p in preds])
+        gm = w @ gms
+        gd = gms - gm
+        gc = np.einsum("k,kij->ij", w, np.stack([p.goal_cov for p in preds]))
+        gc = gc + np.einsum("k,ki,kj->ij", w, gd, gd)
+        end = float(w @ np.array([p.end_time for p in preds]))
+        onset = float(w @ np.array([p.onset for p in preds]))
+        return Prediction("mixture", times, mean, cov, end, onset, gm, gc, rec)

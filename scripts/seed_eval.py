@@ -9,6 +9,11 @@ Each method reports the recognition rate, the RMSE of the predicted remainder (p
 truth each resampled to 50 points over their own remaining durations; Euclidean error per
 point, in mm), the end-point error, the duration error and the median time per prediction.
 
+``--prediction mixture`` scores the posterior-weighted mixture over tasks
+(``predict_mixture``: the posterior mean of the continuation, which minimises the expected
+squared error) instead of the MAP task's continuation; the recognition rate is still that of
+the MAP task, and the 2017 baseline keeps its own single-task prediction.
+
 Example::
 
     python scripts/seed_eval.py --data ../shared/seed-data/heights,../shared/seed-data/FLT
@@ -178,7 +183,20 @@ def n_observed(rec, protocol, value):
     return max(k, 2)
 
 
-def evaluate(name, data, methods, observed, windows, limit=None):
+def predict(model, t, y, mixture: bool):
+    """Return the scored prediction and the recognised (MAP) task.
+
+    With ``mixture``, the mixture over tasks; otherwise, and for models without
+    ``predict_mixture`` (the 2017 baseline), the MAP task's continuation.
+    """
+    if mixture and hasattr(model, "predict_mixture"):
+        pred = model.predict_mixture(t, y)
+        return pred, pred.recognition.map_task
+    pred = model.predict(t, y)
+    return pred, pred.task
+
+
+def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
     tasks = list(data)
     items = [(k, i) for k in tasks for i in range(len(data[k]))]
     if limit:
@@ -223,11 +241,11 @@ def evaluate(name, data, methods, observed, windows, limit=None):
                 if n_obs is None:
                     continue
                 t0 = time.perf_counter()
-                pred = model.predict(rec.time[:n_obs], obs[:n_obs])
+                pred, chosen_task = predict(model, rec.time[:n_obs], obs[:n_obs], mixture)
                 ms = (time.perf_counter() - t0) * 1000
                 rmse, endpoint, dur_err = score(pred, rec.time, rec.position, n_obs)
                 acc.setdefault((method, proto, value), []).append(
-                    (pred.task == task, rmse, endpoint, dur_err, ms)
+                    (chosen_task == task, rmse, endpoint, dur_err, ms)
                 )
     rows = []
     for (method, proto, value), res in acc.items():
@@ -247,6 +265,7 @@ def evaluate(name, data, methods, observed, windows, limit=None):
                 "duration_err_pct": round(a[:, 3].mean(), 2),
                 "ms_per_prediction": round(float(np.median(a[:, 4])), 3),
                 "hyperparameters": HYPER_SOURCE if method != "2017" else "2017 (M = 5, 1e-5)",
+                "prediction": "mixture" if mixture and method != "2017" else "map",
             }
         )
     return rows
@@ -271,6 +290,9 @@ def main(argv=None):
     ap.add_argument("--hyper-from", type=Path,
                     help="choose M, noise and onset threshold on this folder of record*.txt "
                     "(e.g. ../shared/seed-data/traj1) instead of the fixed values")  # fmt: skip
+    ap.add_argument("--prediction", choices=("map", "mixture"), default="map",
+                    help="continuation scored: the MAP task's, or the mixture over tasks "
+                    "weighted by their posterior")  # fmt: skip
     ap.add_argument("--tau-grid", default="",
                     help="with a multi-class --hyper-from: also tune OU noise over these "
                     "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
@@ -290,7 +312,9 @@ def main(argv=None):
     for folder in args.data.split(","):
         folder = Path(folder)
         data = dict(load_dataset(folder))
-        rows += evaluate(folder.name, data, methods, observed, windows, args.limit)
+        rows += evaluate(
+            folder.name, data, methods, observed, windows, args.limit, args.prediction == "mixture"
+        )
     cols = ("obs", "n", "rec%", "rmse", "med", "end", "dur%", "ms")
     hdr = f"{'dataset':8s} {'method':9s} {'protocol':8s} " + " ".join(f"{c:>6s}" for c in cols)
     print(hdr)

@@ -41,3 +41,24 @@ def test_cv_weights_come_from_training_folds():
     assert pool.predict(t[:45], y[:45]).task == "c"
     with pytest.raises(ValueError, match="'cv'"):
         PooledModel([A, B], weights="magic").fit(demos, times)
+
+
+def test_pooled_mixture_prediction():
+    rng = np.random.default_rng(2)
+    demos, times = dataset(rng, n=5)
+    t, y = reach(GOALS["b"], 0.8, onset=0.2, rng=rng)
+    # one member: the pooled mixture is the model's own mixture over tasks
+    single = PooledModel([A]).fit(demos, times).predict_mixture(t[:30], y[:30])
+    ref = IntentionModel(**A).fit(demos, times).predict_mixture(t[:30], y[:30])
+    assert single.task == "mixture"
+    np.testing.assert_allclose(single.mean, ref.mean, atol=1e-12)
+    np.testing.assert_allclose(single.cov, ref.cov, atol=1e-12)
+    np.testing.assert_allclose(single.goal_mean, ref.goal_mean, atol=1e-12)
+    np.testing.assert_allclose(single.end_time, ref.end_time)
+    # two members: the posterior-weighted mean of the per-task pooled predictions
+    pool = PooledModel([A, B]).fit(demos, times)
+    mix = pool.predict_mixture(t[:30], y[:30])
+    per_task = [pool.predict(t[:30], y[:30], task=k) for k in pool.tasks_]
+    w = mix.recognition.posterior
+    np.testing.assert_allclose(mix.mean, np.einsum("k,ktd->td", w, [p.mean for p in per_task]))
+    np.testing.assert_allclose(w, pool.recognise(t[:30], y[:30]).posterior)

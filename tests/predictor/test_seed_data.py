@@ -68,3 +68,32 @@ def test_flt_pool_recognises_at_30_percent(seed_data):
         data, lambda: PooledModel(members), lambda r: int(round(0.3 * len(r.time))), every=2
     )
     assert rec >= 0.95
+
+
+def test_seed_eval_mixture_keeps_the_recognition(seed_data, tmp_path):
+    """``--prediction mixture`` changes the scored continuation, not the recognised task."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "seed_eval.py"
+    rows = {}
+    for how in ("map", "mixture"):
+        out = tmp_path / f"{how}.json"
+        subprocess.run(
+            [sys.executable, str(script), "--data", str(seed_data / "heights"), "--methods",
+             "onset,2017", "--observed", "0.2", "--window-s", "", "--limit", "12",
+             "--prediction", how, "--json", str(out)],
+            check=True, capture_output=True,
+        )  # fmt: skip
+        rows[how] = {r["method"]: r for r in json.loads(out.read_text())}
+    for method in ("onset", "2017"):
+        a, b = rows["map"][method], rows["mixture"][method]
+        assert a["n_tests"] == b["n_tests"] == 12
+        assert a["recognition_pct"] == b["recognition_pct"]
+    # the 2017 baseline keeps its own prediction; the ProMP model's continuation changes
+    assert rows["mixture"]["2017"]["prediction"] == "map"
+    assert rows["mixture"]["2017"]["rmse_mm"] == rows["map"]["2017"]["rmse_mm"]
+    assert rows["mixture"]["onset"]["prediction"] == "mixture"
+    assert rows["mixture"]["onset"]["rmse_mm"] != rows["map"]["onset"]["rmse_mm"]

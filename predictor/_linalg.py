@@ -51,6 +51,33 @@ def workspace(name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
     return buf[:size].reshape(shape)
 
 
+def mixture_moments(
+    weights: NDArray[np.float64], means: NDArray[np.float64], covs: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mean and covariance of a Gaussian mixture (moment matching, law of total covariance).
+
+    Parameters
+    ----------
+    weights : ndarray, shape (K,)
+        Mixture weights (summing to one).
+    means : ndarray, shape (K, ..., D)
+        Component means.
+    covs : ndarray, shape (K, ..., D, D)
+        Component covariances.
+
+    Returns
+    -------
+    mean : ndarray, shape (..., D)
+    cov : ndarray, shape (..., D, D)
+    """
+    w = np.asarray(weights, dtype=float)
+    means, covs = np.asarray(means, dtype=float), np.asarray(covs, dtype=float)
+    mean = np.tensordot(w, means, axes=1)
+    dev = means - mean
+    cov = np.tensordot(w, covs, axes=1) + np.einsum("k,k...i,k...j->...ij", w, dev, dev)
+    return mean, cov
+
+
 def _raise_not_pd(err, flag):
     raise np.linalg.LinAlgError("Matrix is not positive definite")
 

@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._linalg import mixture_moments
 from .promp import NotFittedError
 from .recognition import IntentionModel, Prediction, Recognition
 
@@ -210,18 +211,14 @@ class PooledModel:
         ]
         a = self.pool_weights_ * np.array([r.posterior[k] for r in recs])
         a = a / a.sum() if a.sum() > 0 else self.pool_weights_
-        means = np.stack([_resample(p.times, p.mean, n_points) for p in preds])
-        covs = np.stack([_resample(p.times, p.cov, n_points) for p in preds])
-        mean = np.einsum("m,mtd->td", a, means)
-        dev = means - mean
-        cov = np.einsum("m,mtij->tij", a, covs) + np.einsum("m,mti,mtj->tij", a, dev, dev)
+        mean, cov = mixture_moments(
+            a,
+            [_resample(p.times, p.mean, n_points) for p in preds],
+            [_resample(p.times, p.cov, n_points) for p in preds],
+        )
         end = float(a @ np.array([p.end_time for p in preds]))
         times = np.linspace(preds[0].times[0], max(end, preds[0].times[0]), n_points)
-        gms = np.stack([p.goal_mean for p in preds])
-        gm = a @ gms
-        gd = gms - gm
-        gc = np.einsum("m,mij->ij", a, np.stack([p.goal_cov for p in preds]))
-        gc = gc + np.einsum("m,mi,mj->ij", a, gd, gd)
+        gm, gc = mixture_moments(a, [p.goal_mean for p in preds], [p.goal_cov for p in preds])
         onset = float(a @ np.array([p.onset for p in preds]))
         return Prediction(task, times, mean, cov, end, onset, gm, gc, rec)
 
@@ -252,17 +249,9 @@ class PooledModel:
         preds = [self.predict(t, y, task=k, n_points=n_points, **kwargs) for k in self.tasks_]
         rec = preds[0].recognition
         w = rec.posterior
-        means = np.stack([p.mean for p in preds])
-        mean = np.einsum("k,ktd->td", w, means)
-        dev = means - mean
-        cov = np.einsum("k,ktij->tij", w, np.stack([p.cov for p in preds]))
-        cov = cov + np.einsum("k,kti,ktj->tij", w, dev, dev)
-        times = np.einsum("k,kt->t", w, np.stack([p.times for p in preds]))
-        gms = np.stack([p.goal_mean for p in preds])
-        gm = w @ gms
-        gd = gms - gm
-        gc = np.einsum("k,kij->ij", w, np.stack([p.goal_cov for p in preds]))
-        gc = gc + np.einsum("k,ki,kj->ij", w, gd, gd)
+        mean, cov = mixture_moments(w, [p.mean for p in preds], [p.cov for p in preds])
+        times = w @ np.stack([p.times for p in preds])
+        gm, gc = mixture_moments(w, [p.goal_mean for p in preds], [p.goal_cov for p in preds])
         end = float(w @ np.array([p.end_time for p in preds]))
         onset = float(w @ np.array([p.onset for p in preds]))
         return Prediction("mixture", times, mean, cov, end, onset, gm, gc, rec)

@@ -22,7 +22,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._linalg import cholesky, posterior_from_stats, workspace
+from ._linalg import cholesky, mixture_moments, posterior_from_stats, workspace
 from .duration import (
     DurationEstimate,
     LogNormalPrior,
@@ -1486,17 +1486,9 @@ class IntentionModel:
         w = rec.posterior
         parts = [(p[0] + t0, *self._unshift(p[1], p[4], y, obs_dims), *p[2:4], p[5]) for p in parts]
         parts = [(p[0], p[1], p[3], p[4], p[2], p[5]) for p in parts]
-        means = np.stack([p[1] for p in parts])
-        mean = np.einsum("k,ktd->td", w, means)
-        dev = means - mean
-        cov = np.einsum("k,ktij->tij", w, np.stack([p[2] for p in parts]))
-        cov = cov + np.einsum("k,kti,ktj->tij", w, dev, dev)
-        times = np.einsum("k,kt->t", w, np.stack([p[0] for p in parts]))
-        gms = np.stack([p[4] for p in parts])
-        gm = w @ gms
-        gdev = gms - gm
-        gc = np.einsum("k,kij->ij", w, np.stack([p[5] for p in parts]))
-        gc = gc + np.einsum("k,ki,kj->ij", w, gdev, gdev)
+        mean, cov = mixture_moments(w, [p[1] for p in parts], [p[2] for p in parts])
+        times = w @ np.stack([p[0] for p in parts])
+        gm, gc = mixture_moments(w, [p[4] for p in parts], [p[5] for p in parts])
         t_end = float(w @ np.array([p[3] for p in parts])) + t0
         onset = float(w @ np.array([rec.durations[k].onset for k in self.tasks_])) + t0
         return Prediction("mixture", times, mean, cov, t_end, onset, gm, gc, rec)

@@ -110,3 +110,23 @@ def test_arrival_model_predicts_the_wait_at_the_goal():
     assert pred.task == "a"
     assert pred.end_time == pytest.approx(t_end, rel=0.15)
     np.testing.assert_allclose(pred.mean[-5:], np.repeat(pred.goal_mean[None], 5, 0), atol=1e-9)
+
+
+def test_mixture_moments_law_of_total_covariance():
+    from predictor._linalg import mixture_moments
+
+    rng = np.random.default_rng(0)
+    w = np.array([0.2, 0.5, 0.3])
+    means = rng.normal(size=(3, 4, 2))
+    a = rng.normal(size=(3, 4, 2, 2))
+    covs = a @ np.swapaxes(a, -1, -2)
+    mean, cov = mixture_moments(w, means, covs)
+    np.testing.assert_allclose(mean, sum(w[k] * means[k] for k in range(3)))
+    second = sum(
+        w[k] * (covs[k] + means[k][..., :, None] * means[k][..., None, :]) for k in range(3)
+    )
+    np.testing.assert_allclose(cov, second - mean[..., :, None] * mean[..., None, :], atol=1e-12)
+    # one component: its own moments
+    m1, c1 = mixture_moments(np.ones(1), means[:1], covs[:1])
+    np.testing.assert_allclose(m1, means[0])
+    np.testing.assert_allclose(c1, covs[0])

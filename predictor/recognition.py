@@ -680,6 +680,11 @@ class IntentionModel:
             ts = [t - t[0] for t in ts]
             groups = self._component_groups(ts)
             names = [task] if len(groups) == 1 else [f"{task}|{g}" for g in range(len(groups))]
+            if len(groups) > 1 and any(n in demos for n in names):
+                raise ValueError(
+                    f"component names {names} of task {task!r} clash with task names "
+                    f"{list(demos)}; rename the tasks"
+                )
             ratios = []
             for name, idx in zip(names, groups, strict=True):
                 try:

@@ -164,3 +164,11 @@ def test_adaptive_grid_with_components(data):
         del model.grid_search  # back to the class default
         assert a.components == b.components
         np.testing.assert_allclose(a.posterior, b.posterior, atol=1e-6)
+
+
+def test_component_names_must_not_clash_with_tasks(data):
+    demos, times, _ = data
+    demos, times = dict(demos), dict(times)
+    demos["a|0"], times["a|0"] = demos["b"], times["b"]
+    with pytest.raises(ValueError, match="clash with task names"):
+        IntentionModel(**CFG, n_components=2, min_component_demos=5).fit(demos, times)

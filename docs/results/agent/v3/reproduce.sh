@@ -1,5 +1,5 @@
 #!/bin/bash
-# Regenerates docs/results/agent/v3 (copy results/v3/eval_*.json and *.config.json there, without
+# Regenerates docs/results/agent/v3 (copy results/v3/eval*.json and *.config.json there, without
 # the .episodes.json files); about 25 min on 2 cores. Final test evaluations on the v3 envs
 # (the v2 person within the recorded ranges) with the promp.yaml v3 sections, which carry the
 # v2 validation choices over (seed 10000, 90 episodes, as on v2). Sorting has no v3 (no sorting
@@ -20,4 +20,10 @@ $PY scripts/evaluate.py --env $H --agent all --model $O/model_heights.npz --epis
    --release 0.2,0.3,0.4,0.5,0.6 --seed 10000 --json $O/eval_heights.json --no-progress
 $PY scripts/evaluate.py --env $F --agent all --model $O/model_FLT.npz --episodes 90 \
    --release 0.2,0.3,0.4,0.5,0.6 --seed 10000 --json $O/eval_FLT.json --no-progress
+# 300 episodes (fifth session; the first 90 are the runs above): about 16 min (heights) and
+# 9 min (FLT), run side by side
+$PY scripts/evaluate.py --env $H --agent all --model $O/model_heights.npz --episodes 300 \
+   --release 0.2,0.3,0.4,0.5,0.6 --seed 10000 --json $O/eval300_heights.json --no-progress
+$PY scripts/evaluate.py --env $F --agent all --model $O/model_FLT.npz --episodes 300 \
+   --release 0.2,0.3,0.4,0.5,0.6 --seed 10000 --json $O/eval300_FLT.json --no-progress
 echo final done

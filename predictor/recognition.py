@@ -710,7 +710,9 @@ class IntentionModel:
         """Return the indices of a task's demonstrations in each speed component.
 
         ``min(n_components, n // min_component_demos)`` groups (at least one) by quantiles of
-        the log recording length, so that each component keeps enough demonstrations.
+        the log recording length, so that each component keeps enough demonstrations. When
+        tied lengths would leave a group with fewer than two demonstrations (e.g. recordings
+        resampled to one length), the sorted demonstrations are cut into equal parts instead.
         """
         n_groups = max(1, min(int(self.n_components), len(ts) // int(self.min_component_demos)))
         if n_groups == 1:
@@ -718,7 +720,12 @@ class IntentionModel:
         log_len = np.log([max(float(t[-1]), 1e-9) for t in ts])
         bounds = np.quantile(log_len, np.linspace(0.0, 1.0, n_groups + 1)[1:-1])
         label = np.searchsorted(bounds, log_len)
-        return [np.flatnonzero(label == g) for g in range(n_groups)]
+        groups = [np.flatnonzero(label == g) for g in range(n_groups)]
+        if min(g.size for g in groups) < 2:
+            groups = [
+                np.sort(g) for g in np.array_split(np.argsort(log_len, kind="stable"), n_groups)
+            ]
+        return groups
 
     def _fit_unit(
         self, name: str, ys: list[NDArray[np.float64]], ts: list[NDArray[np.float64]]

@@ -172,3 +172,23 @@ def test_component_names_must_not_clash_with_tasks(data):
     demos["a|0"], times["a|0"] = demos["b"], times["b"]
     with pytest.raises(ValueError, match="clash with task names"):
         IntentionModel(**CFG, n_components=2, min_component_demos=5).fit(demos, times)
+
+
+def test_tied_lengths_still_give_full_components():
+    """Recordings of one length (resampled data) are split into equal parts."""
+    rng = np.random.default_rng(7)
+    demos, times = {}, {}
+    for k, g in GOALS.items():
+        demos[k], times[k] = [], []
+        for _ in range(12):
+            t = np.linspace(0.0, 1.5, 151)  # every recording lasts 1.5 s
+            dur = np.exp(rng.normal(np.log(0.9), 0.2))
+            _, y = reach(np.asarray(g) * (1 + 0.05 * rng.standard_normal(3)), dur, 0.2, rng=rng)
+            y = np.vstack([y, np.repeat(y[-1:], 151, axis=0)])[:151]
+            demos[k].append(y)
+            times[k].append(t)
+    model = IntentionModel(**CFG, n_components=3, min_component_demos=4).fit(demos, times)
+    for task in model.tasks_:
+        units = [u for u in model.components_ if model.component_task_[u] == task]
+        assert len(units) == 3
+        assert [model.promps_[u].n_demos_ for u in units] == [4, 4, 4]

@@ -202,7 +202,7 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
     if limit:
         rng = np.random.default_rng(0)
         items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
-    acc = {}
+    acc, skipped = {}, {}
     chosen = CHOSEN
     for task, i in tqdm(items, desc=f"{name} leave-one-out", unit="test"):
         train = {
@@ -236,9 +236,15 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 chosen.setdefault(name, []).append(
                     "onset" if model.best_params_["onset_threshold"] is not None else "start"
                 )
+            # the longest training recording: a block lasting longer cannot be explained
+            # (IntentionModel refuses it), so such a test is counted as skipped
+            longest = max(t[-1] - t[0] for v in times.values() for t in v)
             for proto, value in protocols(observed, windows):
                 n_obs = n_observed(rec, proto, value)
                 if n_obs is None:
+                    continue
+                if rec.time[n_obs - 1] - rec.time[0] > longest:
+                    skipped[(method, proto, value)] = skipped.get((method, proto, value), 0) + 1
                     continue
                 t0 = time.perf_counter()
                 pred, chosen_task = predict(model, rec.time[:n_obs], obs[:n_obs], mixture)
@@ -257,6 +263,7 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 "protocol": proto,
                 "observed": value,
                 "n_tests": len(res),
+                "n_skipped_too_long": skipped.get((method, proto, value), 0),
                 "recognition_pct": round(100 * a[:, 0].mean(), 2),
                 "rmse_mm": round(a[:, 1].mean(), 2),
                 "rmse_median_mm": round(float(np.median(a[:, 1])), 2),

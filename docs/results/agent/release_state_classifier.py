@@ -22,30 +22,15 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
-import icub_collab_env  # noqa: F401  (registers the ids)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from v3_variants import validation as simulate  # full demonstrations
 
 FRACTIONS = (0.2, 0.3, 0.4)
-
-
-def simulate(env_id: str, n: int, seed0: int) -> list[tuple]:
-    """(target, dwell, duration, time, hand) of ``n`` full demonstrations, targets in turn."""
-    env = gym.make(env_id)
-    u = env.unwrapped
-    out = []
-    for i in range(n):
-        _, info = env.reset(seed=seed0 + i, options={"target": i % 3, "full_demo": True})
-        p = u.human.plan_
-        ts, ys = [0.0], [u.arm.palm_pos]
-        while info["time"] < p.end_time + 0.1 - 1e-9:
-            _, _, _, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
-            ts.append(info["time"])
-            ys.append(u.arm.palm_pos)
-        out.append((info["target_name"], p.dwell, p.duration, np.array(ts), np.array(ys)))
-    return out
 
 
 def state(ts: np.ndarray, ys: np.ndarray, n: int) -> np.ndarray | None:
@@ -103,8 +88,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--n-train", type=int, default=30, help="training demonstrations per target")
     ap.add_argument("--n-val", type=int, default=100, help="validation demonstrations per target")
     args = ap.parse_args(argv)
-    train = simulate(args.env, 3 * args.n_train, 60000)
-    val = simulate(args.env, 3 * args.n_val, 50000)
+    train = simulate(args.env, args.n_train, seed0=60000)
+    val = simulate(args.env, args.n_val)
     labels = [d[0] for d in train]
     rows = {"same fraction": [], "all times": []}
     for f in FRACTIONS:

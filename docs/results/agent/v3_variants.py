@@ -137,13 +137,13 @@ def load_train(folder: Path) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
     return [(r["target"], r["style"], data[f"time_{r['i']}"], data[f"hand_{r['i']}"]) for r in rows]
 
 
-def validation(env_id: str, n_per_target: int) -> list[tuple]:
-    """(target, dwell, duration, time, hand) of full demonstrations, seeds 50000.."""
+def validation(env_id: str, n_per_target: int, seed0: int = 50000) -> list[tuple]:
+    """(target, dwell, duration, time, hand) of full demonstrations, seeds ``seed0``.."""
     env = gym.make(env_id)
     u = env.unwrapped
     out = []
     for i in range(3 * n_per_target):
-        _, info = env.reset(seed=50000 + i, options={"target": i % 3, "full_demo": True})
+        _, info = env.reset(seed=seed0 + i, options={"target": i % 3, "full_demo": True})
         p = u.human.plan_
         ts, ys = [0.0], [u.arm.palm_pos]
         while info["time"] < p.end_time + 0.1 - 1e-9:

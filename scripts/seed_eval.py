@@ -210,6 +210,9 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
         }
         times = {k: [r.time for j, r in enumerate(data[k]) if (k, j) != (task, i)] for k in tasks}
         rec = data[task][i]
+        # the longest training recording: a block lasting longer cannot be explained
+        # (IntentionModel refuses it), so such a test is counted as skipped
+        longest = max(t[-1] - t[0] for v in times.values() for t in v)
         for method in methods:
             model = make_model(method)
             obs = rec.position
@@ -236,9 +239,6 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 chosen.setdefault(name, []).append(
                     "onset" if model.best_params_["onset_threshold"] is not None else "start"
                 )
-            # the longest training recording: a block lasting longer cannot be explained
-            # (IntentionModel refuses it), so such a test is counted as skipped
-            longest = max(t[-1] - t[0] for v in times.values() for t in v)
             for proto, value in protocols(observed, windows):
                 n_obs = n_observed(rec, proto, value)
                 if n_obs is None:

@@ -25,6 +25,7 @@ FRACTIONS = (0.2, 0.3, 0.4)
 
 
 def features(hand):
+    """Direction (degrees) and covered path share at each fraction of one recording."""
     d = hand - hand[0]
     path = np.concatenate([[0.0], np.linalg.norm(np.diff(hand, axis=0), axis=1).cumsum()])
     out = {}
@@ -36,21 +37,24 @@ def features(hand):
 
 
 def medians(trajs):
+    """Median of each feature over trajectories."""
     fs = [features(np.asarray(t)) for t in trajs]
     return {k: float(np.median([f[k] for f in fs])) for k in fs[0]}
 
 
-rec = {k: medians([r.position for r in v]) for k, v in load_dataset("../shared/seed-data/heights").items()}
+recorded = load_dataset("../shared/seed-data/heights")
+rec = {k: medians([r.position for r in v]) for k, v in recorded.items()}
 sim = {}
 for ver in ("v1", "v2"):
     demos = simulate_demos(f"icub_collab_env/Heights-{ver}", 20, seed=7000)
-    sim[ver] = {
-        k: medians([d["hand"] for d in demos if d["target_name"] == k]) for k in rec
-    }
-print("| class | direction at 20 / 30 / 40 % of the recording, rec | v1 | v2 "
-      "| share of the path covered at 30 %, rec | v1 | v2 |")
+    sim[ver] = {k: medians([d["hand"] for d in demos if d["target_name"] == k]) for k in rec}
+print(
+    "| class | direction at 20 / 30 / 40 % of the recording, rec | v1 | v2 "
+    "| share of the path covered at 30 %, rec | v1 | v2 |"
+)
 print("|---|---|---|---|---|---|---|")
 for k in rec:
-    dirs = [" / ".join(f"{m[f'dir{f}']:.0f}" for f in FRACTIONS) for m in (rec[k], sim["v1"][k], sim["v2"][k])]
-    covs = [f"{m['cov0.3']:.2f}" for m in (rec[k], sim["v1"][k], sim["v2"][k])]
+    columns = (rec[k], sim["v1"][k], sim["v2"][k])
+    dirs = [" / ".join(f"{m[f'dir{f}']:.0f}" for f in FRACTIONS) for m in columns]
+    covs = [f"{m['cov0.3']:.2f}" for m in columns]
     print(f"| heights/{k} | " + " | ".join(dirs + covs) + " |")

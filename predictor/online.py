@@ -53,7 +53,10 @@ class IntentionPredictor:
     threshold : float
         The predictor commits to a task once its posterior probability reaches this value;
         until then it reports ``"undecided"``. Once committed it keeps the decision unless
-        ``sticky=False``.
+        ``sticky=False``. The rule is only as safe as the model's posterior is calibrated:
+        a white-noise likelihood at 100 Hz is over-confident, and a correlated noise
+        (``IntentionModel(noise_time_constant=...)``) or a larger noise makes it wait longer
+        and err less (measured in docs/predictor.md, "The commit rule").
     dims : sequence of int, optional
         Dimensions present in each sample (default all).
     method : str, optional

@@ -464,8 +464,11 @@ class IntentionModel:
     prior_strength : float
         Normal-inverse-Wishart pseudo-count of the weight covariance.
     noise : float, array-like of shape (D,), or None
-        Observation noise variance per dimension used for inference (units squared). None
-        uses each ProMP's residual variance times ``noise_inflation``.
+        Observation noise variance per dimension used for inference (units squared; the
+        default 1e-5 m^2 is the 2017 software's). None uses each ProMP's residual variance
+        times ``noise_inflation``, which is far smaller than the error of a new person's
+        movement around the mean: on the recorded demonstrations the task posterior is then
+        over-confident from the first samples (docs/predictor.md, "The commit rule").
     noise_inflation : float
         Factor applied to the noise variances. Successive residuals at 100 Hz are strongly
         correlated; a factor ``(1 + rho) / (1 - rho)`` (AR(1) effective sample size) keeps the
@@ -573,7 +576,7 @@ class IntentionModel:
         width: float | None = None,
         layout: str = "uniform",
         prior_strength: float = 1.0,
-        noise: float | ArrayLike | None = None,
+        noise: float | ArrayLike | None = 1e-5,
         noise_inflation: float = 1.0,
         duration_method: str = "bayes",
         n_durations: int = 60,

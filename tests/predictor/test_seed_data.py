@@ -70,6 +70,37 @@ def test_flt_pool_recognises_at_30_percent(seed_data):
     assert rec >= 0.95
 
 
+def final_online_decisions(data, cfg, task, indices):
+    """Sticky online decision (threshold 0.9) after streaming each held-out recording."""
+    from predictor.online import IntentionPredictor
+
+    out = []
+    for i in indices:
+        train = {k: [r for j, r in enumerate(v) if (k, j) != (task, i)] for k, v in data.items()}
+        model = IntentionModel(**cfg).fit(
+            {k: [r.position for r in v] for k, v in train.items()},
+            times={k: [r.time for r in v] for k, v in train.items()},
+        )
+        online = IntentionPredictor(model, threshold=0.9)
+        for t, y in zip(data[task][i].time, data[task][i].position, strict=True):
+            online.update(t, y)
+        out.append(online.decision)
+    return out
+
+
+def test_commit_rule_waits_on_the_fast_persons_top_reaches(seed_data):
+    """OU noise keeps the online rule from committing to 'middle' on reaches that start alike.
+
+    The first four heights 'top' recordings are one fast person's; white noise at each
+    ProMP's residual variance (the negative control) commits to a wrong target on all four.
+    """
+    data = load_dataset(seed_data / "heights")
+    ou = dict(n_basis=12, noise=1e-4, onset_threshold=0.01, noise_time_constant=0.2)
+    assert set(final_online_decisions(data, ou, "top", range(4))) <= {"top", "undecided"}
+    control = final_online_decisions(data, {"noise": None}, "top", range(4))
+    assert all(d not in ("top", "undecided") for d in control)
+
+
 def test_seed_eval_mixture_keeps_the_recognition(seed_data, tmp_path):
     """``--prediction mixture`` changes the scored continuation, not the recognised task."""
     import json

@@ -465,10 +465,12 @@ class IntentionModel:
         Normal-inverse-Wishart pseudo-count of the weight covariance.
     noise : float, array-like of shape (D,), or None
         Observation noise variance per dimension used for inference (units squared; the
-        default 1e-5 m^2 is the 2017 software's). None uses each ProMP's residual variance
-        times ``noise_inflation``, which is far smaller than the error of a new person's
-        movement around the mean: on the recorded demonstrations the task posterior is then
-        over-confident from the first samples (docs/predictor.md, "The commit rule").
+        default 1e-5 m^2 is the 2017 software's and suits positions in metres: give one value
+        per dimension when other quantities, such as a wrench, are fitted). None uses each
+        ProMP's residual variance times ``noise_inflation``, which is far smaller than the
+        error of a new person's movement around the mean: on the recorded demonstrations the
+        task posterior is then over-confident from the first samples (docs/predictor.md,
+        "The commit rule").
     noise_inflation : float
         Factor applied to the noise variances. Successive residuals at 100 Hz are strongly
         correlated; a factor ``(1 + rho) / (1 - rho)`` (AR(1) effective sample size) keeps the

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .calibration import _check_temperature, tempered_posterior
 from .recognition import BlockStats, IntentionModel, Prediction, Recognition
 
 __all__ = ["IntentionPredictor", "OnlineState", "UNDECIDED"]
@@ -36,11 +37,15 @@ class OnlineState:
         Task posterior and duration estimates.
     decision : str
         The committed task, or ``"undecided"``.
+    confidence : float
+        Probability of the MAP task after the predictor's temperature (what the commit rule
+        compares with the threshold; ``recognition.confidence`` with temperature 1).
     """
 
     n_samples: int
     recognition: Recognition
     decision: str
+    confidence: float
 
 
 class IntentionPredictor:
@@ -63,6 +68,11 @@ class IntentionPredictor:
         Duration estimator (default the model's).
     sticky : bool
         Keep a committed decision for the rest of the movement.
+    temperature : float
+        Factor beta on the task log evidences before the commit rule compares the MAP task's
+        probability with ``threshold`` (:func:`predictor.calibration.tempered_posterior`);
+        :func:`predictor.calibration.fit_temperature` fits it on the training
+        demonstrations. It does not change the recognised task or the model's posterior.
 
     Examples
     --------
@@ -78,6 +88,7 @@ class IntentionPredictor:
         dims: Sequence[int] | None = None,
         method: str | None = None,
         sticky: bool = True,
+        temperature: float = 1.0,
     ) -> None:
         model._check_fitted()
         if model.max_dwell is not None:
@@ -89,6 +100,7 @@ class IntentionPredictor:
         self.dims = list(range(model.n_dims_)) if dims is None else [int(d) for d in dims]
         self.method = method
         self.sticky = sticky
+        self.temperature = _check_temperature(temperature)
         od = model._onset_dims(model.n_dims_)
         self._onset_cols = [self.dims.index(d) for d in od if d in self.dims]
         self._basis = model.promps_[model.components_[0]].basis
@@ -198,9 +210,12 @@ class IntentionPredictor:
         """
         self.add(t, y)
         rec = self.model.recognise_from_stats(self.stats(), self.dims, self.method)
+        conf = rec.confidence
+        if self.temperature != 1.0:
+            conf = float(np.max(tempered_posterior(rec.log_evidence, self.temperature)))
         if self._decision == UNDECIDED or not self.sticky:
-            self._decision = rec.map_task if rec.confidence >= self.threshold else UNDECIDED
-        return OnlineState(self._n, rec, self._decision)
+            self._decision = rec.map_task if conf >= self.threshold else UNDECIDED
+        return OnlineState(self._n, rec, self._decision, conf)
 
     @property
     def decision(self) -> str:

@@ -777,6 +777,20 @@ class IntentionModel:
         y[:, cols] -= origin
         return y
 
+    def longest_block(self) -> float:
+        """Longest observed block (s, first to last sample) the model accepts.
+
+        The wait plus the movement of the longest training demonstration: a block that
+        lasts longer cannot be explained by any duration the model knows, and
+        :meth:`recognise` and :meth:`predict` refuse it.
+        """
+        self._check_fitted()
+        longest = self.__dict__.get("_longest")
+        if longest is None:
+            longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
+            self._longest = longest
+        return longest
+
     def _check_fitted(self) -> None:
         if not hasattr(self, "promps_"):
             raise NotFittedError(
@@ -820,10 +834,7 @@ class IntentionModel:
             raise ValueError("the observed block must contain at least one sample, got 0")
         if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0):
             raise ValueError("observation times must be finite and strictly increasing")
-        longest = self.__dict__.get("_longest")
-        if longest is None:
-            longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
-            self._longest = longest
+        longest = self.longest_block()
         if tt[-1] - tt[0] > longest:
             raise ValueError(
                 f"the observed block lasts {tt[-1] - tt[0]:.3g} s, longer than any training "

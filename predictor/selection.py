@@ -132,6 +132,7 @@ def inner_posteriors(
     fractions: Sequence[float] = (0.3,),
     windows: Sequence[float] = (0.5,),
     rng: np.random.Generator | None = None,
+    log_evidence: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Task posteriors of several configurations on held-out training demonstrations.
 
@@ -147,11 +148,16 @@ def inner_posteriors(
         Observed fractions and windows (s) at which each held-out demonstration is recognised.
     rng : numpy.random.Generator, optional
         Fold assignment (default seeded with 0).
+    log_evidence : bool
+        Return the task log evidences instead of the posteriors.
+
+    Blocks that last longer than a candidate accepts (``IntentionModel.longest_block``) are
+    left out.
 
     Returns
     -------
     posteriors : ndarray, shape (n_tests, n_candidates, K)
-        Task posteriors of each candidate for each held-out test.
+        Task posteriors (or log evidences) of each candidate for each held-out test.
     truth : ndarray, shape (n_tests,)
         Index of the true task of each test.
     """
@@ -165,12 +171,16 @@ def inner_posteriors(
         if any(len(v) < 2 for v in train.values()):
             continue
         models = [IntentionModel(**dict(c)).fit(train, ttrain) for c in candidates]
+        longest = min(m.longest_block() for m in models)
         for ki, k in enumerate(tasks):
             for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
                 if g != f:
                     continue
                 for n_obs in observed_counts(t, fractions, windows):
-                    posts.append([m.recognise(t[:n_obs], y[:n_obs]).posterior for m in models])
+                    if t[n_obs - 1] - t[0] > longest:
+                        continue
+                    recs = [m.recognise(t[:n_obs], y[:n_obs]) for m in models]
+                    posts.append([r.log_evidence if log_evidence else r.posterior for r in recs])
                     truth.append(ki)
     return np.asarray(posts), np.asarray(truth, dtype=int)
 

@@ -172,7 +172,11 @@ class IntentionPredictor:
         self._y_last = yr
 
     def stats(self) -> BlockStats:
-        """Return the current sufficient statistics."""
+        """Return the current sufficient statistics.
+
+        The arrays are the predictor's own buffers (no copy, for speed): they change when a
+        sample is added, so use the returned object before the next :meth:`add`.
+        """
         if self._n == 0:
             raise ValueError("no sample has been added yet")
         return BlockStats(

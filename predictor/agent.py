@@ -301,6 +301,11 @@ class ProMPAgent:
         (``scripts/fit_promps.py`` stores them in the model's ``.json`` description).
     layout : ObsLayout, optional
         Observation layout (default the env's v0 layout).
+    temperature : float
+        Posterior temperature of the predictor's commit rule (see
+        :class:`~predictor.online.IntentionPredictor` and
+        :func:`predictor.calibration.fit_temperature`); with ``undecided="stall"`` it sets
+        how often the agent stalls instead of going for an uncertain target.
 
     Attributes
     ----------
@@ -344,6 +349,7 @@ class ProMPAgent:
         end_point: str = "predicted",
         goal_points: Mapping[str, ArrayLike] | None = None,
         layout: ObsLayout | None = None,
+        temperature: float = 1.0,
     ) -> None:
         if undecided not in UNDECIDED_POLICIES:
             raise ValueError(f"undecided must be one of {UNDECIDED_POLICIES}, got {undecided!r}")
@@ -408,7 +414,10 @@ class ProMPAgent:
             offsets[f] = slice(start, start + widths[f])
             start += widths[f]
         self._offsets = offsets
-        self.predictor = IntentionPredictor(model, threshold=self.threshold, sticky=self.sticky)
+        self.predictor = IntentionPredictor(
+            model, threshold=self.threshold, sticky=self.sticky, temperature=temperature
+        )
+        self.temperature = self.predictor.temperature
         self.reset()
 
     # ------------------------------------------------------------------ episode

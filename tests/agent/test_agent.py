@@ -200,6 +200,20 @@ def test_stall_when_undecided(heights_model):
     assert not np.any(np.array(res.actions))
 
 
+def test_a_softening_temperature_makes_the_agent_stall(heights_model):
+    env = gym.make(HEIGHTS)
+    opts = {"target": 2, "release_fraction": 0.6}
+    plain = ProMPAgent(heights_model, undecided="stall", sticky=False)
+    soft = ProMPAgent(heights_model, undecided="stall", sticky=False, temperature=1e-6)
+    a = run_episode(env, plain, 3, opts)
+    b = run_episode(env, soft, 3, opts)
+    assert not a.stalled and a.chosen is not None
+    assert b.stalled and b.chosen is None  # p ~ uniform: never past the threshold
+    assert soft.recognition_.map_task == plain.recognition_.map_task
+    with pytest.raises(ValueError, match="temperature"):
+        ProMPAgent(heights_model, temperature=0.0)
+
+
 def test_wrench_release_detection(heights_model):
     env = gym.make(HEIGHTS)
     contact = ProMPAgent(heights_model)

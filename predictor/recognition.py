@@ -690,7 +690,6 @@ class IntentionModel:
                     f"component names {names} of task {task!r} clash with task names "
                     f"{list(demos)}; rename the tasks"
                 )
-            ratios = []
             for name, idx in zip(names, groups, strict=True):
                 try:
                     self._fit_unit(name, [ys[i] for i in idx], [ts[i] for i in idx])
@@ -701,15 +700,27 @@ class IntentionModel:
                 self.component_task_[name] = task
                 self.component_log_weight_[name] = float(np.log(len(idx) / len(ys)))
                 all_durations.append(pm.durations_)
-                ratios.append(pm.end_dwells_ / pm.durations_)
-            # the task's own ratio (public end_dwell and duration_of_span): over all its demos
-            self.end_dwell_ratio_[task] = float(np.median(np.concatenate(ratios)))
         self.components_ = tuple(units)
+        self._set_task_end_dwell_ratios()
         self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
         self._longest = None
         return self
+
+    def _set_task_end_dwell_ratios(self) -> None:
+        """Each task's end-dwell ratio over the demonstrations of all its components.
+
+        The ratio of a task (public ``end_dwell`` and ``duration_of_span``) pools its units'
+        ``end_dwells_ / durations_``; with one component per task it is the unit's own ratio.
+        """
+        for task in self.tasks_:
+            ratios = [
+                self.promps_[u].end_dwells_ / self.promps_[u].durations_
+                for u in self.components_
+                if self.component_task_[u] == task
+            ]
+            self.end_dwell_ratio_[task] = float(np.median(np.concatenate(ratios)))
 
     def _component_groups(self, ts: list[NDArray[np.float64]]) -> list[NDArray[np.intp]]:
         """Return the indices of a task's demonstrations in each speed component.

@@ -218,14 +218,7 @@ def load_model(path: str | Path) -> ProMP | IntentionModel:
             np.split(np.array(arrays[f"task{k}/train_y"]), cuts),
             np.split(np.array(arrays[f"task{k}/train_t"]), cuts),
         )
-    for task in model.tasks_:
-        # a task's own end-dwell ratio, over the demonstrations of all its components
-        ratios = [
-            model.promps_[u].end_dwells_ / model.promps_[u].durations_
-            for u in units
-            if model.component_task_[u] == task
-        ]
-        model.end_dwell_ratio_[task] = float(np.median(np.concatenate(ratios)))
+    model._set_task_end_dwell_ratios()
     model._chol_cache = {}
     model._longest = None
     return model

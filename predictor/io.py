@@ -32,6 +32,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from ._files import replaced_atomically
+
 __all__ = [
     "RECORD_COLUMNS",
     "Recording",
@@ -285,14 +287,12 @@ def save_record(path: str | Path, recording: Recording) -> Path:
         The written file.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     pos = recording.position
     device = np.column_stack([-(pos[:, 0] + 0.3), -(pos[:, 1] + 0.1), pos[:, 2] - 0.1])
     wrench = np.where(recording.wrench_valid[:, None], recording.wrench, _WRENCH_PLACEHOLDER)
     table = np.column_stack([recording.time, device, wrench, pos])
-    tmp = path.with_name(path.name + ".tmp")
-    np.savetxt(tmp, table, fmt="%.9g", delimiter=" ")
-    tmp.replace(path)
+    with replaced_atomically(path) as tmp:
+        np.savetxt(tmp, table, fmt="%.9g", delimiter=" ")
     return path
 
 

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._files import replaced_atomically
 from .duration import LogNormalPrior, OnsetDurationPrior
 from .promp import ProMP
 from .recognition import IntentionModel
@@ -143,7 +144,9 @@ def save_model(model: ProMP | IntentionModel, path: str | Path) -> Path:
     else:
         raise TypeError(f"can save a ProMP or an IntentionModel, got {type(model).__name__}")
     meta.update({"format": FORMAT, "version": VERSION})
-    np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
+    # written whole or not at all (an error half way leaves any earlier file untouched)
+    with replaced_atomically(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
     return path
 
 

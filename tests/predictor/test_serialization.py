@@ -45,3 +45,28 @@ def test_promp_round_trip_and_bad_files(tmp_path):
     (tmp_path / "junk.npz").write_text("not a model")
     with pytest.raises(ValueError, match="expected a predictor-model"):
         load_model(tmp_path / "junk.npz")
+
+
+def test_save_is_all_or_nothing(tmp_path, monkeypatch):
+    """An error half way through a save leaves the earlier file as it was, and no partial one."""
+    rng = np.random.default_rng(2)
+    demos = [np.c_[np.linspace(0, 1, 30) * (1 + 0.1 * rng.standard_normal())] for _ in range(3)]
+    first = ProMP(n_basis=5).fit(demos)
+    path = save_model(first, tmp_path / "p.npz")
+    before = path.read_bytes()
+    second = ProMP(n_basis=7).fit(demos)
+
+    def fail_half_way(fh, **arrays):
+        fh.write(b"PK\x03\x04 partial")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez", fail_half_way)
+    with pytest.raises(OSError, match="disk full"):
+        save_model(second, path)
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.npz"]
+    assert load_model(path).basis.n_basis == 5
+    # a successful save replaces it whole
+    assert load_model(save_model(second, path)).basis.n_basis == 7
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.npz"]

@@ -70,14 +70,14 @@ class Baseline2017:
         -------
         self : Baseline2017
         """
-        self.tasks_ = tuple(demos)
-        self.promps_ = {}
-        for task in self.tasks_:
+        tasks, promps = tuple(demos), {}
+        for task in tasks:
             ys, ts = check_trajectories(demos[task], None if times is None else times[task], dt)
-            self.promps_[task] = ProMP(
+            promps[task] = ProMP(
                 n_basis=self.n_basis, layout="2017", ridge=1e-9, noise=self.noise
             ).fit(ys, ts)
-        self.n_dims_ = self.promps_[self.tasks_[0]].n_dims_
+        # assigned together once every task is fitted (a failed fit changes nothing)
+        self.tasks_, self.promps_, self.n_dims_ = tasks, promps, promps[tasks[0]].n_dims_
         return self
 
     def predict(self, t: ArrayLike, y: ArrayLike, n_points: int = 50) -> Prediction:

@@ -107,9 +107,9 @@ class PooledModel:
             raise ValueError(
                 f"weights must be {len(self.members)} non-negative numbers, got {self.weights!r}"
             )
-        self.pool_weights_ = w / w.sum()
-        self.models_ = [IntentionModel(**dict(p)).fit(demos, times, dt) for p in self.members]
-        self.tasks_ = self.models_[0].tasks_
+        models = [IntentionModel(**dict(p)).fit(demos, times, dt) for p in self.members]
+        # assigned together once every member is fitted (a failed fit changes nothing)
+        self.pool_weights_, self.models_, self.tasks_ = w / w.sum(), models, models[0].tasks_
         return self
 
     def _cv_weights(self, demos, times, dt) -> np.ndarray:

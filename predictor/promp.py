@@ -435,7 +435,10 @@ class ProMP:
     # ------------------------------------------------------------------ distribution
     def design(self, z: ArrayLike) -> NDArray[np.float64]:
         """Per-dimension basis matrix at phases z, shape (n, M)."""
-        return self.basis(np.asarray(z, dtype=float).ravel())
+        zz = np.asarray(z, dtype=float).ravel()
+        if not np.isfinite(zz).all():
+            raise ValueError(f"phases must be finite, got {zz[~np.isfinite(zz)][0]}")
+        return self.basis(zz)
 
     def _weights_per_dim(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
         return w.reshape(self.n_dims_, -1)  # (D, M)

@@ -49,6 +49,29 @@ _LOG_2PI = float(np.log(2.0 * np.pi))
 _CHUNK_BYTES = 1 << 19
 
 
+#: Attributes that :meth:`IntentionModel.fit` learns (removed again when a fit fails).
+_LEARNED = (
+    "tasks_", "components_", "component_task_", "component_log_weight_", "promps_",
+    "duration_priors_", "train_", "end_dwell_ratio_", "n_dims_", "grid_", "_chol_cache",
+    "_longest",
+)  # fmt: skip
+
+
+def _positive_finite(value: object) -> bool:
+    """Whether ``value`` is a real number, finite and > 0."""
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return False
+    return bool(np.isfinite(v) and v > 0)
+
+
+def _check_n_points(n_points: object) -> None:
+    """Refuse a number of predicted steps that cannot span a continuation (< 2)."""
+    if not (isinstance(n_points, int | np.integer) and n_points >= 2):
+        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
+
+
 def logsumexp(x: NDArray[np.float64]) -> float:
     """Log of the sum of exponentials of a 1-D array (``-inf`` entries allowed)."""
     x = np.asarray(x, dtype=float)
@@ -655,6 +678,17 @@ class IntentionModel:
             )
         if not (np.isfinite(self.noise_inflation) and self.noise_inflation > 0):
             raise ValueError(f"noise_inflation must be > 0, got {self.noise_inflation!r}")
+        for name in ("noise_time_constant", "onset_threshold", "arrival_threshold"):
+            value = getattr(self, name)
+            if value is not None and not _positive_finite(value):
+                raise ValueError(f"{name} must be a positive finite number or None, got {value!r}")
+        if self.max_dwell is not None and not (
+            isinstance(self.max_dwell, int | np.integer) and self.max_dwell >= 0
+        ):
+            raise ValueError(f"max_dwell must be an integer >= 0 or None, got {self.max_dwell!r}")
+        if times is not None and (not isinstance(times, Mapping) or not set(demos) <= set(times)):
+            got = f"tasks {sorted(times)}" if isinstance(times, Mapping) else type(times).__name__
+            raise ValueError(f"times must map every task of demos ({sorted(demos)}), got {got}")
         if not (isinstance(self.n_components, int | np.integer) and self.n_components >= 1):
             raise ValueError(f"n_components must be an integer >= 1, got {self.n_components!r}")
         if not (
@@ -663,6 +697,15 @@ class IntentionModel:
             raise ValueError(
                 f"min_component_demos must be an integer >= 2, got {self.min_component_demos!r}"
             )
+        try:
+            return self._fit(demos, times, dt)
+        except BaseException:
+            # a failed fit leaves the model unfitted, never half fitted
+            for name in _LEARNED:
+                self.__dict__.pop(name, None)
+            raise
+
+    def _fit(self, demos, times, dt) -> IntentionModel:
         self.tasks_ = tuple(demos)
         self.components_: tuple[str, ...] = ()
         self.component_task_: dict[str, str] = {}
@@ -700,9 +743,10 @@ class IntentionModel:
                 self.component_task_[name] = task
                 self.component_log_weight_[name] = float(np.log(len(idx) / len(ys)))
                 all_durations.append(pm.durations_)
+        self.n_dims_ = int(n_dims)
+        self._check_noise()
         self.components_ = tuple(units)
         self._set_task_end_dwell_ratios()
-        self.n_dims_ = int(n_dims)
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
         self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
         self._longest = None
@@ -807,6 +851,19 @@ class IntentionModel:
             raise NotFittedError(
                 "this IntentionModel is not fitted yet; call fit(demos, ...) first"
             )
+
+    def _check_noise(self) -> None:
+        """Refuse a ``noise`` that is not None, one variance or one per dimension (> 0)."""
+        if self.noise is None:
+            return
+        v = np.asarray(self.noise, dtype=float)
+        if v.ndim > 1 or v.size not in (1, self.n_dims_):
+            raise ValueError(
+                f"noise must be None, one variance or {self.n_dims_} (one per dimension), "
+                f"got shape {v.shape}"
+            )
+        if not np.all(np.isfinite(v) & (v > 0)):
+            raise ValueError(f"noise variances must be positive and finite, got {self.noise!r}")
 
     def _noise(self, task: str) -> NDArray[np.float64]:
         if self.noise is None:
@@ -1465,6 +1522,7 @@ class IntentionModel:
         n_points: int,
     ) -> tuple[Recognition, Prediction | None]:
         """Recognition, then the prediction for ``task`` (a callable picks it from the result)."""
+        _check_n_points(n_points)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         if callable(task):
@@ -1515,6 +1573,7 @@ class IntentionModel:
         prediction : Prediction
             ``task == "mixture"``; ``times`` and ``end_time`` are posterior-weighted.
         """
+        _check_n_points(n_points)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         t0 = float(np.asarray(t, dtype=float).ravel()[0])

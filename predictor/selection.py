@@ -245,17 +245,18 @@ class SelectedModel:
             raise ValueError("candidates must hold at least one configuration, got none")
         demos = {k: [np.asarray(y, float) for y in v] for k, v in demos.items()}
         times = {k: [np.asarray(t, float) for t in v] for k, v in times.items()}
-        self.scores_ = []
+        scores = []
         for params in self.candidates:
             rec, rmse, logp = cross_validate(
                 dict(params), demos, times, self.n_folds, self.fractions, self.windows,
                 with_rmse=self.rmse_weight > 0,
             )  # fmt: skip
             score = logp - (self.rmse_weight * rmse if self.rmse_weight > 0 else 0.0)
-            self.scores_.append((rec, rmse, logp, score))
-        best = int(np.argmax([s[3] for s in self.scores_]))
-        self.best_params_ = dict(self.candidates[best])
-        self.model_ = IntentionModel(**self.best_params_).fit(demos, times)
+            scores.append((rec, rmse, logp, score))
+        best = int(np.argmax([s[3] for s in scores]))
+        model = IntentionModel(**self.candidates[best]).fit(demos, times)
+        # assigned together once the refit succeeded (a failed fit changes nothing)
+        self.scores_, self.best_params_, self.model_ = scores, dict(self.candidates[best]), model
         return self
 
     def _check(self) -> IntentionModel:

@@ -89,6 +89,63 @@ def test_bad_observations():
         IntentionModel().fit({"a": [y], "b": [y, y * 2]})
 
 
+@pytest.mark.parametrize(
+    ("params", "match"),
+    [
+        ({"noise": -1e-5}, "positive and finite"),
+        ({"noise": float("nan")}, "positive and finite"),
+        ({"noise": 0.0}, "positive and finite"),
+        ({"noise": [1e-5, 1e-5]}, "one per dimension"),
+        ({"noise_time_constant": -0.1}, "noise_time_constant must be a positive"),
+        ({"noise_time_constant": float("inf")}, "noise_time_constant must be a positive"),
+        ({"onset_threshold": -0.01}, "onset_threshold must be a positive"),
+        ({"arrival_threshold": 0.0}, "arrival_threshold must be a positive"),
+        ({"max_dwell": -1}, "max_dwell must be an integer"),
+    ],
+)
+def test_bad_hyperparameters_are_refused_at_fit(params, match):
+    demos, times = dataset(np.random.default_rng(4), n=3)
+    with pytest.raises(ValueError, match=match):
+        IntentionModel(n_basis=6, **params).fit(demos, times)
+
+
+def test_bad_times_and_prediction_sizes():
+    rng = np.random.default_rng(5)
+    demos, times = dataset(rng, n=3)
+    expected = r"times must map every task of demos \(\['a', 'b', 'c'\]\), got tasks \['a'\]"
+    with pytest.raises(ValueError, match=expected):
+        IntentionModel(n_basis=6).fit(demos, {"a": times["a"]})
+    model = IntentionModel(n_basis=6, noise=1e-6).fit(demos, times)
+    t, y = reach(GOALS["a"], 0.8)
+    for n_points in (0, 1, 2.5):
+        with pytest.raises(ValueError, match="n_points must be an integer >= 2"):
+            model.predict(t[:20], y[:20], n_points=n_points)
+        with pytest.raises(ValueError, match="n_points must be an integer >= 2"):
+            model.predict_mixture(t[:20], y[:20], n_points=n_points)
+    assert model.predict(t[:20], y[:20], n_points=2).mean.shape == (2, 3)
+    with pytest.raises(ValueError, match="phases must be finite"):
+        model.promps_["a"].mean_trajectory([0.5, np.nan])
+
+
+def test_a_failed_fit_leaves_the_model_unfitted():
+    """A refit that fails half way (second task bad) must not leave a mix of two fits."""
+    from predictor.promp import NotFittedError
+
+    rng = np.random.default_rng(6)
+    demos, times = dataset(rng, n=3)
+    model = IntentionModel(n_basis=6, noise=1e-6).fit(demos, times)
+    bad = dict(demos)
+    bad["b"] = [demos["b"][0], demos["b"][1][:, :2], demos["b"][2]]
+    with pytest.raises(ValueError, match="task 'b'"):
+        model.fit(bad, times)
+    t, y = reach(GOALS["a"], 0.8)
+    with pytest.raises(NotFittedError):
+        model.predict(t[:20], y[:20])
+    assert not any(k.endswith("_") and not k.startswith("__") for k in vars(model))
+    # and it fits again from scratch
+    assert model.fit(demos, times).predict(t[:20], y[:20]).task == "a"
+
+
 def test_arrival_model_predicts_the_wait_at_the_goal():
     rng = np.random.default_rng(4)
     demos, times = {}, {}

@@ -364,6 +364,8 @@ class ProMPAgent:
             )
         widths = {"position": 3, "wrench": 6, "quat": 4}
         n_dims = sum(widths[f] for f in features)
+        if not isinstance(model, IntentionModel):
+            raise TypeError(f"model must be a fitted IntentionModel, got {type(model).__name__}")
         model._check_fitted()
         if model.n_dims_ != n_dims:
             raise ValueError(

@@ -90,6 +90,8 @@ class IntentionPredictor:
         sticky: bool = True,
         temperature: float = 1.0,
     ) -> None:
+        if not isinstance(model, IntentionModel):
+            raise TypeError(f"model must be a fitted IntentionModel, got {type(model).__name__}")
         model._check_fitted()
         if model.max_dwell is not None:
             raise ValueError("online prediction needs a model with max_dwell=None")

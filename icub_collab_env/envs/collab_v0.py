@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -439,6 +440,7 @@ class ICubCollabEnv(gym.Env):
         self._human_wrench = np.zeros(6)
         self._pos_ref = np.zeros(3)
         self._quat_ref = FIXED_QUAT.copy()
+        self._episode_started = False  # set by a reset that completed
 
     # ------------------------------------------------------------------------------------------
     @property
@@ -453,6 +455,8 @@ class ICubCollabEnv(gym.Env):
 
     def _parse_options(self, options: dict[str, Any] | None) -> dict[str, Any]:
         allowed = {"target", "release_fraction", "release_time", "full_demo", "style"}
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(f"reset options must be a dict or None, got {type(options).__name__}")
         options = dict(options or {})
         unknown = set(options) - allowed
         if unknown:
@@ -505,6 +509,7 @@ class ICubCollabEnv(gym.Env):
         observation : numpy.ndarray
         info : dict
         """
+        self._episode_started = False
         super().reset(seed=seed)
         opts = self._parse_options(options)
         rng = self.np_random
@@ -542,6 +547,7 @@ class ICubCollabEnv(gym.Env):
         self._pos_ref = self.arm.palm_pos
         self._quat_ref = self.arm.palm_quat
         info = self._get_info(self._zero_terms(), action_ignored=True)
+        self._episode_started = True
         if self.render_mode == "human":
             self.render()
         return self._get_obs(), info
@@ -569,7 +575,13 @@ class ICubCollabEnv(gym.Env):
         ------
         ValueError
             If the action has the wrong shape or contains NaN or inf.
+        gymnasium.error.ResetNeeded
+            If no reset has completed yet.
         """
+        if not self._episode_started:
+            raise gym.error.ResetNeeded(
+                "call reset() before step(): no episode has started (or the last reset failed)"
+            )
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(

@@ -246,6 +246,8 @@ def test_bad_arguments(heights_model):
         ProMPAgent(heights_model, features=("velocity",))
     with pytest.raises(ValueError, match="gain"):
         ProMPAgent(heights_model, gain=-1.0)
+    with pytest.raises(TypeError, match="fitted IntentionModel, got NoneType"):
+        ProMPAgent(None)
 
 
 def test_true_duration_ceiling_reads_info_and_reaches(flt_model):

@@ -261,6 +261,28 @@ def test_bad_inputs_raise_clear_errors():
         ICubCollabEnv(render_mode="ascii")
 
 
+def test_step_needs_a_completed_reset():
+    """Stepping before any reset, or after a reset that failed, is refused by name."""
+    import gymnasium
+
+    # the unwrapped env: Gymnasium's passive checker cannot follow a first step that raised
+    env = make("icub_collab_env/Heights-v3").unwrapped
+    with pytest.raises(gymnasium.error.ResetNeeded, match="call reset"):
+        env.step(np.zeros(3))
+    with pytest.raises(TypeError, match="reset options must be a dict or None, got list"):
+        env.reset(seed=0, options=[("target", "top")])
+    with pytest.raises(gymnasium.error.ResetNeeded, match="last reset failed"):
+        env.step(np.zeros(3))
+    env.reset(seed=0)
+    obs, *_ = env.step(np.zeros(3))
+    assert np.all(np.isfinite(obs))
+    # a failed reset ends the episode under way
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"targte": 0})
+    with pytest.raises(gymnasium.error.ResetNeeded):
+        env.step(np.zeros(3))
+
+
 def test_out_of_range_actions_are_clipped():
     e1, e2 = make("icub_collab_env/Heights-v0"), make("icub_collab_env/Heights-v0")
     for e in (e1, e2):

@@ -31,6 +31,7 @@ __all__ = [
     "make_agent",
     "make_env",
     "markdown_table",
+    "parse_number_list",
     "recognise_recordings",
     "results_to_dicts",
     "run_episode",
@@ -113,6 +114,43 @@ class EpisodeResult:
     def recognised(self) -> bool | None:
         """Whether the chosen target is the intended one (None without a choice concept)."""
         return None if self.chosen is None and not self.stalled else self.chosen == self.target
+
+
+def parse_number_list(
+    text: str, option: str, low: float, high: float, open_low: bool = False
+) -> list[float]:
+    """Numbers from a comma-separated command-line value, each in ``[low, high]``.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"0.2,0.3,0.4"``.
+    option : str
+        The option's name, for the error message (e.g. ``"--release"``).
+    low, high : float
+        Allowed range (``inf`` for no upper bound).
+    open_low : bool
+        Exclude ``low`` itself.
+
+    Returns
+    -------
+    list of float
+        At least one number.
+
+    Raises
+    ------
+    ValueError
+        Naming the option, the expected range and the value given.
+    """
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError as exc:
+        raise ValueError(f"{option} must be comma-separated numbers, got {text!r}") from exc
+    span = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if np.isinf(high) else ']'}"
+    below = (lambda v: v <= low) if open_low else (lambda v: v < low)
+    if not vals or any(not np.isfinite(v) or below(v) or v > high for v in vals):
+        raise ValueError(f"{option} needs numbers in {span}, got {text!r}")
+    return vals
 
 
 def task_spec(env: gym.Env) -> Any:

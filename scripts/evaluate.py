@@ -43,6 +43,7 @@ from predictor.evaluation import (
     make_agent,
     make_env,
     markdown_table,
+    parse_number_list,
     results_to_dicts,
     summarise,
 )
@@ -69,13 +70,7 @@ def parse_agents(text: str) -> list[str]:
 
 def parse_releases(text: str) -> list[float]:
     """Release fractions from a comma-separated list, each in [0, 1]."""
-    try:
-        vals = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError as exc:
-        raise ValueError(f"--release must be comma-separated numbers, got {text!r}") from exc
-    if not vals or any(not 0.0 <= v <= 1.0 for v in vals):
-        raise ValueError(f"--release needs fractions in [0, 1], got {text!r}")
-    return vals
+    return parse_number_list(text, "--release", 0.0, 1.0)
 
 
 def promp_config(cfg: dict, model_path: str | Path) -> dict:

@@ -32,6 +32,7 @@ from tqdm import tqdm
 
 from predictor.baseline import Baseline2017
 from predictor.ensemble import PooledModel
+from predictor.evaluation import parse_number_list
 from predictor.io import load_dataset, load_record
 from predictor.recognition import IntentionModel
 from predictor.selection import SelectedModel
@@ -304,17 +305,28 @@ def main(argv=None):
                     help="with a multi-class --hyper-from: also tune OU noise over these "
                     "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
     args = ap.parse_args(argv)
-    INNER_FOLDS = args.inner_folds
-    TAU_GRID = tuple(float(x) for x in args.tau_grid.split(",") if x)
-    if args.hyper_from is not None:
-        HYPER_SOURCE = tune_hyperparameters(args.hyper_from)
-        print(HYPER_SOURCE)
+    try:
+        observed = parse_number_list(args.observed, "--observed", 0.0, 1.0, open_low=True)
+        windows = parse_number_list(args.window_s, "--window-s", 0.0, np.inf, open_low=True)
+        TAU_GRID = (
+            tuple(parse_number_list(args.tau_grid, "--tau-grid", 0.0, np.inf, True))
+            if args.tau_grid
+            else ()
+        )
+    except ValueError as exc:
+        ap.error(str(exc))
+    if args.inner_folds < 2:
+        ap.error(f"--inner-folds must be >= 2, got {args.inner_folds}")
+    if args.limit is not None and args.limit < 1:
+        ap.error(f"--limit must be >= 1, got {args.limit}")
     methods = [m for m in args.methods.split(",") if m]
     for m in methods:
         if m not in METHODS:
             ap.error(f"unknown method {m!r}; valid methods are {METHODS}")
-    observed = [float(x) for x in args.observed.split(",") if x]
-    windows = [float(x) for x in args.window_s.split(",") if x]
+    INNER_FOLDS = args.inner_folds
+    if args.hyper_from is not None:
+        HYPER_SOURCE = tune_hyperparameters(args.hyper_from)
+        print(HYPER_SOURCE)
     rows = []
     for folder in args.data.split(","):
         folder = Path(folder)

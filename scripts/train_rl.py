@@ -35,6 +35,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 
 from icub_collab_env.rl import ALGOS, algo_class, evaluate_run, load_hyperparams, make_vec_env
+from predictor.evaluation import parse_number_list
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams"
@@ -224,9 +225,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     if args.timesteps is not None and args.timesteps < 1:
         ap.error(f"--timesteps must be >= 1, got {args.timesteps}")
     try:
-        rel = tuple(float(x) for x in args.eval_release.split(",") if x.strip())
-    except ValueError:
-        ap.error(f"--eval-release must be comma-separated numbers, got {args.eval_release!r}")
+        rel = tuple(parse_number_list(args.eval_release, "--eval-release", 0.0, 1.0))
+    except ValueError as exc:
+        ap.error(str(exc))
     return train(
         args.algo,
         args.env,

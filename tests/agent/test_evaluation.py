@@ -161,6 +161,24 @@ def test_bad_cli_arguments():
     assert res.returncode == 2 and "[0, 1]" in res.stderr
 
 
+def test_parse_number_list():
+    from predictor.evaluation import parse_number_list
+
+    assert parse_number_list("0.2, 0.3,", "--release", 0.0, 1.0) == [0.2, 0.3]
+    assert parse_number_list("0,1", "--release", 0.0, 1.0) == [0.0, 1.0]
+    for bad, match in [
+        ("0.3,abc", "--release must be comma-separated numbers, got '0.3,abc'"),
+        ("", r"--release needs numbers in \[0, 1\], got ''"),
+        ("nan", r"needs numbers in \[0, 1\]"),
+        ("1.01", r"needs numbers in \[0, 1\]"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            parse_number_list(bad, "--release", 0.0, 1.0)
+    with pytest.raises(ValueError, match=r"--window-s needs numbers in \(0, inf\), got '0'"):
+        parse_number_list("0", "--window-s", 0.0, np.inf, open_low=True)
+    assert parse_number_list("0.5,3", "--window-s", 0.0, np.inf, open_low=True) == [0.5, 3.0]
+
+
 def run_pipeline(tmp_path, *extra):
     cmd = [sys.executable, str(SCRIPTS / "run_pipeline.py"), "--out", str(tmp_path / "p")]
     cmd += ["--no-progress", *extra]

@@ -35,3 +35,19 @@ def test_a_block_longer_than_every_training_recording_is_skipped():
     assert by[0.9]["n_skipped_too_long"] == 1 and by[0.9]["n_tests"] == 15
     assert by[0.3]["n_skipped_too_long"] == 0 and by[0.3]["n_tests"] == 16
     assert by[0.3]["prediction"] == "map"
+
+
+def test_bad_arguments_stop_before_any_work(tmp_path, capsys):
+    import pytest
+
+    for argv, match in [
+        (["--observed", "1.5"], "--observed needs numbers in (0, 1]"),
+        (["--window-s", "-0.5"], "--window-s needs numbers in (0, inf)"),
+        (["--inner-folds", "1"], "--inner-folds must be >= 2"),
+        (["--methods", "magic"], "unknown method 'magic'"),
+    ]:
+        # a missing data folder would fail later: the argument errors come first
+        with pytest.raises(SystemExit) as exc:
+            seed_eval.main(["--data", str(tmp_path / "none"), *argv])
+        assert exc.value.code == 2
+        assert match in capsys.readouterr().err

@@ -117,7 +117,12 @@ class EpisodeResult:
 
 
 def parse_number_list(
-    text: str, option: str, low: float, high: float, open_low: bool = False
+    text: str,
+    option: str,
+    low: float,
+    high: float,
+    open_low: bool = False,
+    allow_empty: bool = False,
 ) -> list[float]:
     """Numbers from a comma-separated command-line value, each in ``[low, high]``.
 
@@ -131,11 +136,13 @@ def parse_number_list(
         Allowed range (``inf`` for no upper bound).
     open_low : bool
         Exclude ``low`` itself.
+    allow_empty : bool
+        Accept an empty value (no number).
 
     Returns
     -------
     list of float
-        At least one number.
+        The numbers (at least one unless ``allow_empty``).
 
     Raises
     ------
@@ -148,7 +155,9 @@ def parse_number_list(
         raise ValueError(f"{option} must be comma-separated numbers, got {text!r}") from exc
     span = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if np.isinf(high) else ']'}"
     below = (lambda v: v <= low) if open_low else (lambda v: v < low)
-    if not vals or any(not np.isfinite(v) or below(v) or v > high for v in vals):
+    if (not vals and not allow_empty) or any(
+        not np.isfinite(v) or below(v) or v > high for v in vals
+    ):
         raise ValueError(f"{option} needs numbers in {span}, got {text!r}")
     return vals
 

@@ -306,8 +306,8 @@ def main(argv=None):
                     "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
     args = ap.parse_args(argv)
     try:
-        observed = parse_number_list(args.observed, "--observed", 0.0, 1.0, open_low=True)
-        windows = parse_number_list(args.window_s, "--window-s", 0.0, np.inf, open_low=True)
+        observed = parse_number_list(args.observed, "--observed", 0.0, 1.0, True, True)
+        windows = parse_number_list(args.window_s, "--window-s", 0.0, np.inf, True, True)
         TAU_GRID = (
             tuple(parse_number_list(args.tau_grid, "--tau-grid", 0.0, np.inf, True))
             if args.tau_grid

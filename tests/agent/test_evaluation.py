@@ -177,6 +177,7 @@ def test_parse_number_list():
     with pytest.raises(ValueError, match=r"--window-s needs numbers in \(0, inf\), got '0'"):
         parse_number_list("0", "--window-s", 0.0, np.inf, open_low=True)
     assert parse_number_list("0.5,3", "--window-s", 0.0, np.inf, open_low=True) == [0.5, 3.0]
+    assert parse_number_list("", "--window-s", 0.0, np.inf, allow_empty=True) == []
 
 
 def run_pipeline(tmp_path, *extra):

@@ -10,7 +10,8 @@ import pytest
 from scipy.linalg import solve_triangular
 from synthetic_reaches import dataset, reach
 
-from predictor.recognition import IntentionModel, batched_log_marginal, stacked_log_marginal
+from predictor.marginal import batched_log_marginal, stacked_log_marginal
+from predictor.recognition import IntentionModel
 
 
 def _precision_terms(chol, noise, m):

@@ -6,7 +6,8 @@ import pytest
 from predictor._linalg import cholesky, workspace
 from predictor.basis import RBFBasis
 from predictor.io import load_dataset
-from predictor.recognition import IntentionModel, batched_log_marginal, stacked_log_marginal
+from predictor.marginal import batched_log_marginal, stacked_log_marginal
+from predictor.recognition import IntentionModel
 
 
 def reach(goal, duration, onset, dt, rng):

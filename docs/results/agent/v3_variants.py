@@ -38,7 +38,7 @@ import gymnasium as gym
 import numpy as np
 
 import icub_collab_env  # noqa: F401  (registers the ids)
-import predictor.recognition as R
+import predictor.marginal as M
 from predictor.duration import OnsetDurationPrior
 from predictor.ensemble import PooledModel
 from predictor.recognition import IntentionModel, logsumexp
@@ -121,7 +121,7 @@ class _Coupled(IntentionModel):
         for j, (k, c) in enumerate(zip(task_of, cand_of, strict=True)):
             task = self.tasks_[k]
             mu = mus[k] + self.slope_[task][idx] * (np.log(self.grid_[c]) - self.logt_mean_[task])
-            out[j] = R._pair_log_marginal(
+            out[j] = M._pair_log_marginal(
                 precs[k : k + 1], logdets[k : k + 1], mu[None], st.gram[c : c + 1],
                 st.cross[c : c + 1][:, :, cols], st.sumsq[cols], noise[k : k + 1], st.n,
                 bounds[k : k + 1], one, one,

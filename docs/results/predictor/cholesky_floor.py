@@ -38,7 +38,7 @@ from scipy.linalg.lapack import dpotrf  # noqa: E402
 
 from predictor._linalg import cholesky  # noqa: E402
 from predictor.basis import RBFBasis  # noqa: E402
-from predictor.recognition import _CHUNK_BYTES  # noqa: E402
+from predictor.marginal import _CHUNK_BYTES  # noqa: E402
 
 K, D, M, J = 3, 3, 16, 50
 P = D * M + 1
@@ -82,7 +82,7 @@ def main():
     x = rng.standard_normal((n_pairs, P, 2 * P))
     aug = x @ np.swapaxes(x, 1, 2) / (2 * P) + np.eye(P)
     out = np.empty_like(aug)
-    chunk = _CHUNK_BYTES // (8 * P * P)  # the predictor's chunks (predictor.recognition)
+    chunk = _CHUNK_BYTES // (8 * P * P)  # the predictor's chunks (predictor.marginal)
 
     def chunked():
         for a in range(0, aug.shape[0], chunk):

@@ -594,6 +594,35 @@ class IntentionModel:
         y[:, cols] -= origin
         return y
 
+    def with_known_duration(self, duration: float) -> IntentionModel:
+        """Return a copy of the model told the movement's duration (a reference, not a method).
+
+        The copy's duration grid holds ``duration`` alone, and each task's evidence is
+        ``p(y | T, task) p(T | task)``: the likelihood at that duration times the density of
+        the duration under the task's prior (given the detected onset, for the joint
+        (wait, duration) prior), which is Bayes' rule for the task once T is known. Without
+        the prior term a known duration would discard what it says about the task (e.g. that
+        slow movements are more often the far target). The fitted model is not modified.
+
+        Parameters
+        ----------
+        duration : float
+            Duration T (s) in the model's convention: from the onset for an onset-aligned
+            model, from the first sample otherwise (up to the arrival with
+            ``arrival_threshold``, see :meth:`duration_of_span`).
+
+        Returns
+        -------
+        IntentionModel
+        """
+        self._check_fitted()
+        if not _positive_finite(duration):
+            raise ValueError(f"duration must be a positive finite number (s), got {duration!r}")
+        told = copy.copy(self)
+        told.grid_ = np.array([float(duration)])
+        told._known_duration = True
+        return told
+
     def longest_block(self) -> float:
         """Longest observed block (s, first to last sample) the model accepts.
 
@@ -967,6 +996,12 @@ class IntentionModel:
             if self.onset_evidence:
                 onset_ll = prior.onset_log_likelihood(onset, st.t_last)
             prior = prior.conditional(on)
+        if self.__dict__.get("_known_duration"):
+            # told T (with_known_duration): the prior density at T, unnormalised, so that
+            # the evidence keeps p(T | task)
+            logw = np.where(allowed, prior.logpdf(grid), -np.inf)
+            cache[task] = (logw, on, onset_ll)
+            return cache[task]
         # geometric grid: the cell width is proportional to T
         logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
         logw -= logsumexp(logw)

@@ -20,7 +20,6 @@ the hand, then, from the release on (the contact flag drops), a Cartesian palm c
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
 from typing import Any
 
@@ -399,9 +398,12 @@ class ProMPTrueDurationAgent(ProMPAgent):
     one (from ``info["movement_end_time"]``, the end of the person's planned movement, plus
     the settling time the demonstrations were recorded with, minus the detected onset) instead
     of the estimated one. It reads ``info`` (``uses_info = True``), like the oracle, and shows
-    how much of the ProMP agent's gap to the oracle is the duration estimate. For a model whose
-    duration ends at the arrival (``arrival_threshold``), the onset-to-end time is turned into
-    that duration for the intended target (``info["target_name"]``) by
+    how much of the ProMP agent's gap to the oracle is the duration estimate. The model is told
+    the duration by :meth:`~predictor.recognition.IntentionModel.with_known_duration`, so a
+    task's evidence is ``p(y | T, task) p(T | task)`` (before 2026-12-13, seventh session, the
+    prior term was left out, which made this reference fall below the agent on heights). For a
+    model whose duration ends at the arrival (``arrival_threshold``), the onset-to-end time is
+    turned into that duration for the intended target (``info["target_name"]``) by
     :meth:`~predictor.recognition.IntentionModel.duration_of_span`.
 
     Parameters
@@ -447,8 +449,6 @@ class ProMPTrueDurationAgent(ProMPAgent):
             onset = 0.0 if found is None else found
         total = m.duration_of_span(self._target, self._end_time + self.settle_s - t[0] - onset)
         true = max(total, float(t[-1] - t[0] - onset), 0.05)
-        fixed = copy.copy(m)
-        fixed.grid_ = np.array([true])
-        pred = fixed.predict(t, y, n_points=self.n_points)
+        pred = m.with_known_duration(true).predict(t, y, n_points=self.n_points)
         self.recognition_ = pred.recognition
         return pred.task, pred

@@ -187,3 +187,47 @@ def test_mixture_moments_law_of_total_covariance():
     m1, c1 = mixture_moments(np.ones(1), means[:1], covs[:1])
     np.testing.assert_allclose(m1, means[0])
     np.testing.assert_allclose(c1, covs[0])
+
+
+def test_known_duration_keeps_the_duration_prior():
+    """Told T, the task evidence is p(y | T, task) p(T | task); the fitted model is untouched.
+
+    Two tasks follow the same path at different speeds. Given the duration, the likelihood
+    alone prefers the wrong one here (the fixed rest after the movement is a larger share of a
+    fast recording's phase); the duration prior puts it right (negative control: the copy
+    whose prior term is normalised away, what the env's true-duration reference once did).
+    """
+    import copy
+
+    from predictor.duration import OnsetDurationPrior
+
+    rng = np.random.default_rng(7)
+    demos, times = {}, {}
+    for name, mean_dur in (("slow", 1.4), ("fast", 0.6)):
+        demos[name], times[name] = [], []
+        for _ in range(6):
+            t, y = reach(GOALS["a"], mean_dur * np.exp(0.08 * rng.standard_normal()), rng=rng)
+            demos[name].append(y)
+            times[name].append(t)
+    model = IntentionModel(n_basis=8, noise=1e-6).fit(demos, times)
+    grid = model.grid_.copy()
+    t, y = reach(GOALS["a"], 1.4, rng=rng)
+    n = 40
+    onset = model.recognise(t[:n], y[:n]).durations["slow"].onset
+    told = model.with_known_duration(1.4)
+    rec = told.recognise(t[:n], y[:n])
+    assert rec.map_task == "slow" and rec.confidence > 0.99
+    # by hand: the likelihood at T (grid of one, prior normalised away) plus log p(T | task)
+    alone = copy.copy(model)
+    alone.grid_ = np.array([1.4])
+    ll = alone.recognise(t[:n], y[:n]).log_evidence
+    assert model.tasks_[int(np.argmax(ll))] == "fast"
+    prior = [model.duration_priors_[k] for k in model.tasks_]
+    logp = [p.conditional(onset).logpdf(1.4) if isinstance(p, OnsetDurationPrior)
+            else p.logpdf(1.4) for p in prior]  # fmt: skip
+    np.testing.assert_allclose(rec.log_evidence, ll + np.ravel(logp), rtol=0, atol=1e-9)
+    assert told.predict(t[:n], y[:n]).end_time == pytest.approx(t[0] + onset + 1.4)
+    np.testing.assert_array_equal(model.grid_, grid)
+    assert not hasattr(model, "_known_duration")
+    with pytest.raises(ValueError, match="duration must be a positive finite number"):
+        model.with_known_duration(-1.0)

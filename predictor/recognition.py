@@ -594,15 +594,17 @@ class IntentionModel:
         y[:, cols] -= origin
         return y
 
-    def with_known_duration(self, duration: float) -> IntentionModel:
+    def with_known_duration(self, duration: float, duration_prior: bool = True) -> IntentionModel:
         """Return a copy of the model told the movement's duration (a reference, not a method).
 
-        The copy's duration grid holds ``duration`` alone, and each task's evidence is
-        ``p(y | T, task) p(T | task)``: the likelihood at that duration times the density of
-        the duration under the task's prior (given the detected onset, for the joint
-        (wait, duration) prior), which is Bayes' rule for the task once T is known. Without
-        the prior term a known duration would discard what it says about the task (e.g. that
-        slow movements are more often the far target). The fitted model is not modified.
+        The copy's duration grid holds ``duration`` alone. With ``duration_prior`` each task's
+        evidence is ``p(y | T, task) p(T | task)``: the likelihood at that duration times the
+        density of the duration under the task's prior (given the onset the model uses, for
+        the joint (wait, duration) prior), Bayes' rule for the task once T is known, which
+        keeps what the duration says about the task. Without it the tasks are compared by
+        ``p(y | T, task)`` alone, which is robust to a duration prior that misfits the test
+        people (the env's true-duration reference, see docs/agent.md). The fitted model is not
+        modified.
 
         Parameters
         ----------
@@ -610,6 +612,8 @@ class IntentionModel:
             Duration T (s) in the model's convention: from the onset for an onset-aligned
             model, from the first sample otherwise (up to the arrival with
             ``arrival_threshold``, see :meth:`duration_of_span`).
+        duration_prior : bool
+            Include ``log p(T | task)`` in the task evidence.
 
         Returns
         -------
@@ -620,7 +624,7 @@ class IntentionModel:
             raise ValueError(f"duration must be a positive finite number (s), got {duration!r}")
         told = copy.copy(self)
         told.grid_ = np.array([float(duration)])
-        told._known_duration = True
+        told._known_duration = bool(duration_prior)
         return told
 
     def longest_block(self) -> float:
@@ -997,8 +1001,9 @@ class IntentionModel:
                 onset_ll = prior.onset_log_likelihood(onset, st.t_last)
             prior = prior.conditional(on)
         if self.__dict__.get("_known_duration"):
-            # told T (with_known_duration): the prior density at T, unnormalised, so that
-            # the evidence keeps p(T | task)
+            # told T with its prior (with_known_duration): the prior density at T,
+            # unnormalised, so that the evidence keeps p(T | task); told T without it, the
+            # normalisation below leaves 0 at the one candidate
             logw = np.where(allowed, prior.logpdf(grid), -np.inf)
             cache[task] = (logw, on, onset_ll)
             return cache[task]

@@ -399,9 +399,10 @@ class ProMPTrueDurationAgent(ProMPAgent):
     the settling time the demonstrations were recorded with, minus the detected onset) instead
     of the estimated one. It reads ``info`` (``uses_info = True``), like the oracle, and shows
     how much of the ProMP agent's gap to the oracle is the duration estimate. The model is told
-    the duration by :meth:`~predictor.recognition.IntentionModel.with_known_duration`, so a
-    task's evidence is ``p(y | T, task) p(T | task)`` (before 2026-12-13, seventh session, the
-    prior term was left out, which made this reference fall below the agent on heights). For a
+    the duration by :meth:`~predictor.recognition.IntentionModel.with_known_duration`; by
+    default the tasks are then compared by their likelihood at it alone (``duration_prior``
+    adds the density of the duration under each task's prior, which lowers this reference on
+    the v3 envs, docs/agent.md, "The true-duration reference with the duration prior"). For a
     model whose duration ends at the arrival (``arrival_threshold``), the onset-to-end time is
     turned into that duration for the intended target (``info["target_name"]``) by
     :meth:`~predictor.recognition.IntentionModel.duration_of_span`.
@@ -413,14 +414,19 @@ class ProMPTrueDurationAgent(ProMPAgent):
     settle_s : float
         Time (s) the demonstrations go on after the planned movement ends
         (``icub_collab_env.faithfulness.SETTLE_S``).
+    duration_prior : bool
+        Compare the tasks by ``p(y | T, task) p(T | task)`` instead of ``p(y | T, task)``.
     **kwargs
         See :class:`~predictor.agent.ProMPAgent`.
     """
 
     uses_info = True
 
-    def __init__(self, model: Any, settle_s: float = 0.1, **kwargs: Any) -> None:
+    def __init__(
+        self, model: Any, settle_s: float = 0.1, duration_prior: bool = False, **kwargs: Any
+    ) -> None:
         self.settle_s = float(settle_s)
+        self.duration_prior = bool(duration_prior)
         self._end_time: float | None = None
         self._target: str | None = None
         super().__init__(model, **kwargs)
@@ -449,6 +455,7 @@ class ProMPTrueDurationAgent(ProMPAgent):
             onset = 0.0 if found is None else found
         total = m.duration_of_span(self._target, self._end_time + self.settle_s - t[0] - onset)
         true = max(total, float(t[-1] - t[0] - onset), 0.05)
-        pred = m.with_known_duration(true).predict(t, y, n_points=self.n_points)
+        told = m.with_known_duration(true, duration_prior=self.duration_prior)
+        pred = told.predict(t, y, n_points=self.n_points)
         self.recognition_ = pred.recognition
         return pred.task, pred

@@ -118,6 +118,8 @@ def run(
         kwargs = dict(cfg["agent"]) if promp_like else dict(cfg["references"].get(name, {}))
         if promp_like:
             kwargs.setdefault("features", cfg["features"])
+        if name == "promp_true_duration":  # a reference: its own options as well
+            kwargs.update(cfg["references"].get(name, {}))
         built[name] = make_agent(
             name, env, model=model, agent_kwargs=kwargs, rl_path=model_path, rl_algo=algo
         )

@@ -222,6 +222,10 @@ def test_known_duration_keeps_the_duration_prior():
     alone.grid_ = np.array([1.4])
     ll = alone.recognise(t[:n], y[:n]).log_evidence
     assert model.tasks_[int(np.argmax(ll))] == "fast"
+    np.testing.assert_array_equal(
+        model.with_known_duration(1.4, duration_prior=False).recognise(t[:n], y[:n]).log_evidence,
+        ll,
+    )
     prior = [model.duration_priors_[k] for k in model.tasks_]
     logp = [p.conditional(onset).logpdf(1.4) if isinstance(p, OnsetDurationPrior)
             else p.logpdf(1.4) for p in prior]  # fmt: skip

@@ -14,12 +14,11 @@ parsed from ``v3sim_ou_<dataset>_poolcv.json``) is run twice on every observed b
 * ``true``: the model told the held-out recording's own duration (its length from the
   first sample for the from-start member; from the onset, detected on the whole recording,
   to the end for the onset-aligned one) by
-  :meth:`~predictor.recognition.IntentionModel.with_known_duration`, as
-  ``predictor.references.ProMPTrueDurationAgent`` does in the env: each task's evidence is
+  :meth:`~predictor.recognition.IntentionModel.with_known_duration`: each task's evidence is
   ``p(y | T, task) p(T | task)``;
-* ``true, likelihood only``: the same duration with the prior term dropped (the tasks
-  compared by ``p(y | T, task)`` alone), which is what that reference did before this
-  script showed it to fall below the estimated duration.
+* ``true, likelihood only``: the same duration with the prior term dropped
+  (``duration_prior=False``: the tasks compared by ``p(y | T, task)`` alone), as the env's
+  true-duration reference (``predictor.references.ProMPTrueDurationAgent``) does by default.
 
 Scored with ``scripts/seed_eval.py``'s own functions (observed blocks, remainder RMSE on 50
 resampled points, endpoint and duration errors). Nothing is tuned here; the true duration is
@@ -31,7 +30,6 @@ beside itself; about a minute on one core::
 
 from __future__ import annotations
 
-import copy
 import importlib.util
 import json
 import platform
@@ -76,17 +74,6 @@ def true_duration(model: IntentionModel, rec, n_obs: int) -> float:
     return max(float(t[-1]) - onset, float(t[n_obs - 1]) - onset, 0.05)
 
 
-def likelihood_only(model: IntentionModel, duration: float) -> IntentionModel:
-    """Return a copy whose grid is ``duration`` alone, the prior term normalised away.
-
-    What the env's ``promp_true_duration`` reference did before 2026-12-13 (seventh session):
-    the tasks are compared by ``p(y | T, task)`` only.
-    """
-    fixed = copy.copy(model)
-    fixed.grid_ = np.array([duration])
-    return fixed
-
-
 def run(dataset: str, name: str, cfg: dict) -> list[dict]:
     """Rows of one declared member on one dataset, estimated and true duration."""
     data = dict(load_dataset(DATA / dataset))
@@ -109,7 +96,7 @@ def run(dataset: str, name: str, cfg: dict) -> list[dict]:
             for told, m in (
                 ("estimated", model),
                 ("true", model.with_known_duration(dur)),
-                ("true, likelihood only", likelihood_only(model, dur)),
+                ("true, likelihood only", model.with_known_duration(dur, duration_prior=False)),
             ):
                 pred = m.predict(t, y)
                 rmse, endpoint, dur_err = seed_eval.score(pred, rec.time, rec.position, n_obs)

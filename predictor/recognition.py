@@ -468,6 +468,7 @@ class IntentionModel:
             raise
 
     def _fit(self, demos, times, dt) -> IntentionModel:
+        self.__dict__.pop("_known_duration", None)  # a refitted told copy is a model again
         self.tasks_ = tuple(demos)
         self.components_: tuple[str, ...] = ()
         self.component_task_: dict[str, str] = {}

@@ -235,3 +235,6 @@ def test_known_duration_keeps_the_duration_prior():
     assert not hasattr(model, "_known_duration")
     with pytest.raises(ValueError, match="duration must be a positive finite number"):
         model.with_known_duration(-1.0)
+    # refitted, a told copy estimates the duration again
+    refit = told.fit(demos, times)
+    assert refit.grid_.size == model.grid_.size and not hasattr(refit, "_known_duration")

@@ -18,7 +18,13 @@ Variants (``--variants``, comma-separated; default all):
   target and duration group (2 or 3 quantile groups of the recording length), posteriors
   summed over a target's components with weights by their counts;
 - ``components``: the same as ``dur3-mix`` through ``IntentionModel(n_components=3)``
-  (``min_component_demos=25``: 3 components from 75 demonstrations per target, else fewer).
+  (``min_component_demos=25``: 3 components from 75 demonstrations per target, else fewer);
+- ``offsets``, ``offsets-wide``: the detected onset marginalised over ``OFFSETS`` (+-0.1 s)
+  or ``OFFSETS_WIDE`` (-0.3 to +0.1 s), uniform weights (``onset_offsets``), a time warp
+  with a second parameter (seventh session: told the true duration, the heights models do
+  worse at 30 %, so the one-parameter scaling, not the duration estimate, looked limiting);
+- ``wait``: the evidence of the onset time itself under each target's (wait, duration) prior
+  (``onset_evidence``); ``offsets-wait``: both.
 
 Usage::
 
@@ -50,8 +56,12 @@ BASE = dict(
 FRACTIONS = (0.2, 0.3, 0.4, 0.5, 0.6)
 VARIANTS = (
     "base", "noise1e-6", "noise3e-5", "noise1e-4", "ou", "prior5", "kde", "coupled", "pool",
-    "pool-cv", "style-mix", "dur2-mix", "dur3-mix", "components",
+    "pool-cv", "style-mix", "dur2-mix", "dur3-mix", "components", "offsets", "offsets-wide",
+    "wait", "offsets-wait",
 )  # fmt: skip
+#: Onset offsets (s) marginalised by the ``offsets`` variants (uniform weights).
+OFFSETS = (-0.1, -0.05, 0.0, 0.05, 0.1)
+OFFSETS_WIDE = (-0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1)
 
 
 class _Mixture:
@@ -173,7 +183,11 @@ def fit(variant: str, train: list):
     cfg = dict(BASE)
     changed = {"noise1e-6": {"noise": 1e-6}, "noise3e-5": {"noise": 3e-5},
                "noise1e-4": {"noise": 1e-4}, "ou": {"noise_time_constant": 0.05},
-               "prior5": {"prior_strength": 5.0}, "components": {"n_components": 3}}  # fmt: skip
+               "prior5": {"prior_strength": 5.0}, "components": {"n_components": 3},
+               "offsets": {"onset_offsets": OFFSETS},
+               "offsets-wide": {"onset_offsets": OFFSETS_WIDE},
+               "wait": {"onset_evidence": True},
+               "offsets-wait": {"onset_offsets": OFFSETS, "onset_evidence": True}}  # fmt: skip
     cfg.update(changed.get(variant, {}))
     if variant in ("pool", "pool-cv"):
         members = [cfg, dict(cfg, onset_threshold=None)]

@@ -297,6 +297,11 @@ class IntentionModel:
         Include the likelihood of the observed wait under each task's onset distribution
         (or, before the onset, the probability that it has not happened yet) in the task
         evidence.
+    survival_evidence : bool
+        Include ``log P(T >= elapsed | task)`` in the task evidence: the probability that a
+        movement of the task is still under way after the elapsed time (durations shorter
+        than it are ruled out). False conditions on it instead (the duration prior is
+        renormalised over the allowed candidates), as every reported configuration does.
     arrival_threshold : float or None
         Distance (m) to the final position that marks the arrival in each training
         demonstration. The duration T then runs from the onset to the arrival, the phase is
@@ -378,6 +383,7 @@ class IntentionModel:
         onset_offsets: Sequence[float] | None = None,
         noise_time_constant: float | None = None,
         onset_evidence: bool = False,
+        survival_evidence: bool = False,
         arrival_threshold: float | None = None,
         n_components: int = 1,
         min_component_demos: int = 25,
@@ -401,6 +407,7 @@ class IntentionModel:
         self.onset_offsets = onset_offsets
         self.noise_time_constant = noise_time_constant
         self.onset_evidence = onset_evidence
+        self.survival_evidence = survival_evidence
         self.arrival_threshold = arrival_threshold
         self.n_components = n_components
         self.min_component_demos = min_component_demos
@@ -1009,8 +1016,13 @@ class IntentionModel:
             cache[task] = (logw, on, onset_ll)
             return cache[task]
         # geometric grid: the cell width is proportional to T
-        logw = np.where(allowed, prior.logpdf(grid) + np.log(grid), -np.inf)
-        logw -= logsumexp(logw)
+        logw = prior.logpdf(grid) + np.log(grid)
+        if self.survival_evidence:
+            # normalised over the whole grid: the allowed mass P(T >= elapsed | task) stays in
+            logw = np.where(allowed, logw - logsumexp(logw), -np.inf)
+        else:
+            logw = np.where(allowed, logw, -np.inf)
+            logw -= logsumexp(logw)
         cache[task] = (logw, on, onset_ll)
         return cache[task]
 

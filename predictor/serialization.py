@@ -48,7 +48,7 @@ _MODEL_PARAMS = (
     "duration_method", "n_durations", "onset_threshold", "onset_dims", "max_dwell",
     "recognition_dims", "duration_dims", "point_estimate", "onset_prior", "relative_to_start",
     "onset_offsets", "noise_time_constant", "onset_evidence", "arrival_threshold",
-    "n_components", "min_component_demos",
+    "n_components", "min_component_demos", "survival_evidence",
 )  # fmt: skip
 
 

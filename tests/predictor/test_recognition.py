@@ -238,3 +238,43 @@ def test_known_duration_keeps_the_duration_prior():
     # refitted, a told copy estimates the duration again
     refit = told.fit(demos, times)
     assert refit.grid_.size == model.grid_.size and not hasattr(refit, "_known_duration")
+
+
+def test_survival_evidence_adds_the_probability_of_a_movement_still_under_way():
+    """With survival_evidence, a task's evidence gains log P(T >= elapsed | task) on the grid."""
+    from predictor.duration import OnsetDurationPrior
+    from predictor.recognition import logsumexp
+
+    rng = np.random.default_rng(8)
+    demos, times = {}, {}
+    for name, mean_dur in (("slow", 1.4), ("fast", 0.6)):
+        demos[name], times[name] = [], []
+        for _ in range(6):
+            t, y = reach(GOALS["a"], mean_dur * np.exp(0.08 * rng.standard_normal()), rng=rng)
+            demos[name].append(y)
+            times[name].append(t)
+    # the duration prior alone (no onset coupling), so that the survival is the fast one's
+    kw = dict(n_basis=8, noise=1e-6, onset_prior=False)
+    off = IntentionModel(**kw).fit(demos, times)
+    on = IntentionModel(survival_evidence=True, **kw).fit(demos, times)
+    t, y = reach(GOALS["a"], 1.4, rng=rng)
+    n = 90  # about 0.65 s after the onset: longer than every fast movement
+    r_off, r_on = off.recognise(t[:n], y[:n]), on.recognise(t[:n], y[:n])
+    delta = []
+    for task in off.tasks_:
+        onset = r_off.durations[task].onset
+        prior = off.duration_priors_[task]
+        if isinstance(prior, OnsetDurationPrior):
+            prior = prior.conditional(onset)
+        w = prior.logpdf(off.grid_) + np.log(off.grid_)
+        allowed = off.grid_ >= t[n - 1] - t[0] - onset
+        delta.append(logsumexp(w[allowed]) - logsumexp(w))
+    np.testing.assert_allclose(r_on.log_evidence - r_off.log_evidence, delta, atol=1e-9)
+    fast = off.tasks_.index("fast")
+    assert delta[fast] < np.log(0.5) and delta[fast] < delta[1 - fast]
+    odds = lambda r: r.log_evidence[1 - fast] - r.log_evidence[fast]  # noqa: E731
+    assert odds(r_on) > odds(r_off) + 1.0  # the slow task gains
+    # the durations' posterior is the same (only the evidence changes)
+    np.testing.assert_allclose(
+        r_on.durations["slow"].duration_mean, r_off.durations["slow"].duration_mean
+    )

@@ -26,7 +26,9 @@ Variants (``--variants``, comma-separated; default all):
 - ``wait``: the evidence of the onset time itself under each target's (wait, duration) prior
   (``onset_evidence``); ``offsets-wait``: both;
 - ``arrival``: the duration up to the arrival within 1 cm of the end point, the rest after it
-  predicted from the end-dwell ratio (``arrival_threshold``, as FLT-v1's configuration).
+  predicted from the end-dwell ratio (``arrival_threshold``, as FLT-v1's configuration);
+- ``survival``: ``log P(T >= elapsed | target)`` kept in the evidence
+  (``survival_evidence``); ``survival-wait``: with ``onset_evidence`` as well.
 
 Usage::
 
@@ -59,7 +61,7 @@ FRACTIONS = (0.2, 0.3, 0.4, 0.5, 0.6)
 VARIANTS = (
     "base", "noise1e-6", "noise3e-5", "noise1e-4", "ou", "prior5", "kde", "coupled", "pool",
     "pool-cv", "style-mix", "dur2-mix", "dur3-mix", "components", "offsets", "offsets-wide",
-    "wait", "offsets-wait", "arrival",
+    "wait", "offsets-wait", "arrival", "survival", "survival-wait",
 )  # fmt: skip
 #: Onset offsets (s) marginalised by the ``offsets`` variants (uniform weights).
 OFFSETS = (-0.1, -0.05, 0.0, 0.05, 0.1)
@@ -190,7 +192,9 @@ def fit(variant: str, train: list):
                "offsets-wide": {"onset_offsets": OFFSETS_WIDE},
                "wait": {"onset_evidence": True},
                "offsets-wait": {"onset_offsets": OFFSETS, "onset_evidence": True},
-               "arrival": {"arrival_threshold": 0.01}}  # fmt: skip
+               "arrival": {"arrival_threshold": 0.01},
+               "survival": {"survival_evidence": True},
+               "survival-wait": {"survival_evidence": True, "onset_evidence": True}}  # fmt: skip
     cfg.update(changed.get(variant, {}))
     if variant in ("pool", "pool-cv"):
         members = [cfg, dict(cfg, onset_threshold=None)]

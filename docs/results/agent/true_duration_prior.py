@@ -38,13 +38,16 @@ ENVS = {"heights": "icub_collab_env/Heights-v3", "FLT": "icub_collab_env/FLT-v3"
 def run(task: str, config: Path) -> None:
     """Evaluate the reference with the prior on one env and copy the JSON into the docs."""
     out = OUT / f"true_duration_prior_{task}.json"
+    # paths relative to the checkout, so that the saved configuration is the command to rerun
     cmd = [
-        sys.executable, str(ROOT / "scripts" / "evaluate.py"), "--env", ENVS[task],
-        "--agent", "promp_true_duration", "--model", str(ROOT / f"results/v3/model_{task}.npz"),
+        sys.executable, "scripts/evaluate.py", "--env", ENVS[task],
+        "--agent", "promp_true_duration", "--model", f"results/v3/model_{task}.npz",
         "--episodes", "300", "--release", "0.2,0.3,0.4,0.5,0.6", "--seed", "10000",
-        "--config", str(config), "--json", str(out), "--no-progress",
+        "--config", str(config.relative_to(ROOT)), "--json", str(out.relative_to(ROOT)),
+        "--no-progress",
     ]  # fmt: skip
-    subprocess.run(cmd, check=True, env={**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"})
+    env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+    subprocess.run(cmd, check=True, cwd=ROOT, env=env)
     for suffix in (".json", ".config.json"):
         shutil.copy(f"{out.with_suffix('')}{suffix}", ROOT / "docs/results/agent/v3")
 

@@ -189,6 +189,18 @@ def test_mixture_moments_law_of_total_covariance():
     np.testing.assert_allclose(c1, covs[0])
 
 
+def slow_and_fast(rng, n=6):
+    """Two tasks along the same path, ``slow`` (about 1.4 s) and ``fast`` (about 0.6 s)."""
+    demos, times = {}, {}
+    for name, mean_dur in (("slow", 1.4), ("fast", 0.6)):
+        demos[name], times[name] = [], []
+        for _ in range(n):
+            t, y = reach(GOALS["a"], mean_dur * np.exp(0.08 * rng.standard_normal()), rng=rng)
+            demos[name].append(y)
+            times[name].append(t)
+    return demos, times
+
+
 def test_known_duration_keeps_the_duration_prior():
     """Told T, the task evidence is p(y | T, task) p(T | task); the fitted model is untouched.
 
@@ -202,13 +214,7 @@ def test_known_duration_keeps_the_duration_prior():
     from predictor.duration import OnsetDurationPrior
 
     rng = np.random.default_rng(7)
-    demos, times = {}, {}
-    for name, mean_dur in (("slow", 1.4), ("fast", 0.6)):
-        demos[name], times[name] = [], []
-        for _ in range(6):
-            t, y = reach(GOALS["a"], mean_dur * np.exp(0.08 * rng.standard_normal()), rng=rng)
-            demos[name].append(y)
-            times[name].append(t)
+    demos, times = slow_and_fast(rng)
     model = IntentionModel(n_basis=8, noise=1e-6).fit(demos, times)
     grid = model.grid_.copy()
     t, y = reach(GOALS["a"], 1.4, rng=rng)
@@ -246,13 +252,7 @@ def test_survival_evidence_adds_the_probability_of_a_movement_still_under_way():
     from predictor.recognition import logsumexp
 
     rng = np.random.default_rng(8)
-    demos, times = {}, {}
-    for name, mean_dur in (("slow", 1.4), ("fast", 0.6)):
-        demos[name], times[name] = [], []
-        for _ in range(6):
-            t, y = reach(GOALS["a"], mean_dur * np.exp(0.08 * rng.standard_normal()), rng=rng)
-            demos[name].append(y)
-            times[name].append(t)
+    demos, times = slow_and_fast(rng)
     # the duration prior alone (no onset coupling), so that the survival is the fast one's
     kw = dict(n_basis=8, noise=1e-6, onset_prior=False)
     off = IntentionModel(**kw).fit(demos, times)

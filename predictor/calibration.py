@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 from scipy.special import log_softmax
 
+from .recognition import _positive_finite
 from .selection import inner_posteriors
 
 __all__ = ["fit_temperature", "tempered_posterior", "tempered_log_score"]
@@ -34,10 +35,9 @@ DEFAULT_FRACTIONS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 
 
 def _check_temperature(temperature: float) -> float:
-    t = float(temperature)
-    if not (np.isfinite(t) and t > 0):
+    if not _positive_finite(temperature):
         raise ValueError(f"temperature must be a finite positive number, got {temperature!r}")
-    return t
+    return float(temperature)
 
 
 def tempered_posterior(log_evidence: ArrayLike, temperature: float) -> NDArray[np.float64]:

@@ -113,6 +113,18 @@ def main(argv=None):
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     dt = 0.01
+    n_test = int(np.arange(0.0, 0.3 + 3.5, dt).size)  # samples of the test reach below
+    limits = [
+        ("--tasks", args.tasks, 1, None),
+        ("--basis", min(args.basis), 2, None),
+        ("--durations", args.durations, 2, None),
+        ("--observed", args.observed, 2, n_test),
+        ("--reps", args.reps, 1, args.observed - 1),  # the online loop needs a warm-up sample
+    ]
+    for flag, value, lo, hi in limits:
+        if value < lo or (hi is not None and value > hi):
+            span = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
+            ap.error(f"{flag} must be {span}, got {value}")
     demos, times = make_data(rng, args.tasks, 10, dt)
     t_obs, y_obs = reach(demos["task0"][0][-1], 3.5, 0.3, dt, rng)
     t_obs, y_obs = t_obs[: args.observed], y_obs[: args.observed]

@@ -65,6 +65,14 @@ def resolve_env(name: str) -> str:
     raise ValueError(f"unknown env {name!r}; expected one of {ids} or {sorted(ALIASES)}")
 
 
+def check_per_task(per_task: int) -> None:
+    """Raise ``ValueError`` unless ``per_task`` demonstrations per target can fit a ProMP."""
+    if per_task < 2:
+        raise ValueError(
+            f"per_task must be >= 2 (a ProMP needs two demonstrations), got {per_task}"
+        )
+
+
 def collect(
     env_id: str,
     per_task: int,
@@ -80,10 +88,7 @@ def collect(
     """
     if wrench not in WRENCH_SOURCES:
         raise ValueError(f"wrench must be one of {sorted(WRENCH_SOURCES)}, got {wrench!r}")
-    if per_task < 2:
-        raise ValueError(
-            f"per_task must be >= 2 (a ProMP needs two demonstrations), got {per_task}"
-        )
+    check_per_task(per_task)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -136,6 +136,8 @@ def transfer(args: argparse.Namespace, ap: argparse.ArgumentParser) -> list[dict
 
     if not args.model:
         ap.error("--recordings needs --model MODEL.npz")
+    if not Path(args.model).is_file():
+        ap.error(f"--model expects an existing MODEL.npz, got {args.model}")
     try:
         fractions = parse_releases(args.release)
     except ValueError as exc:
@@ -195,6 +197,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
         releases = parse_releases(args.release)
         if args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+        if args.model and not Path(args.model).exists():
+            raise ValueError(f"--model expects an existing file or folder, got {args.model}")
     except ValueError as exc:
         ap.error(str(exc))
     t0 = time.perf_counter()

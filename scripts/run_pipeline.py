@@ -308,6 +308,7 @@ def main(argv: list[str] | None = None) -> dict:
         releases = evaluate_script.parse_releases(args.release)
         if args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+        collect_demos.check_per_task(args.per_task)
     except ValueError as exc:
         ap.error(str(exc))
     out: Path = args.out

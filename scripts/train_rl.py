@@ -224,6 +224,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     args = ap.parse_args(argv)
     if args.timesteps is not None and args.timesteps < 1:
         ap.error(f"--timesteps must be >= 1, got {args.timesteps}")
+    if args.eval_episodes < 0:
+        ap.error(f"--eval-episodes must be >= 0, got {args.eval_episodes}")
     try:
         rel = tuple(parse_number_list(args.eval_release, "--eval-release", 0.0, 1.0))
     except ValueError as exc:

@@ -161,6 +161,20 @@ def test_bad_cli_arguments():
     assert res.returncode == 2 and "[0, 1]" in res.stderr
 
 
+def test_bad_cli_arguments_stop_before_any_work(tmp_path):
+    missing = str(tmp_path / "missing.npz")
+    for script, args, match in [
+        ("evaluate.py", ["--agent", "promp", "--model", missing], "--model expects an existing"),
+        ("evaluate.py", ["--recordings", str(tmp_path), "--model", missing], "--model expects"),
+        ("run_pipeline.py", ["--per-task", "1", "--out", str(tmp_path / "out")], "per_task"),
+    ]:
+        res = subprocess.run(
+            [sys.executable, str(SCRIPTS / script), *args], capture_output=True, text=True
+        )
+        assert res.returncode == 2 and match in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()  # the pipeline wrote nothing
+
+
 def test_parse_number_list():
     from predictor.evaluation import parse_number_list
 

@@ -69,3 +69,12 @@ def test_bench_env_help():
         text=True,
     )
     assert "--json" in out.stdout
+
+
+def test_bench_env_refuses_no_steps():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "bench_env.py"), "--steps", "0"],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 2 and "--steps must be >= 1, got 0" in res.stderr

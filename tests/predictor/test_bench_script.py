@@ -23,7 +23,10 @@ def test_small_run_writes_the_issue_keys(tmp_path, capsys):
         assert math.isfinite(res[key]) and res[key] > 0, key
     assert res["n_basis"] == 4 and res["observed_samples"] == 60
     assert res["duration_candidates"] == 8 and res["tasks"] == 3
-    assert res["by_basis"]["4"]["adaptive_same_map_task"] in (True, False)
+    # the coarse-to-fine grid agrees with the exhaustive one on this block
+    row = res["by_basis"]["4"]
+    assert row["adaptive_same_map_task"] is True
+    assert 0.0 <= row["adaptive_max_posterior_difference"] < 1e-6
     assert res == json.loads(capsys.readouterr().out)  # printed and written alike
 
 

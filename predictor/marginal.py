@@ -42,16 +42,17 @@ def batched_log_marginal(
     noise: NDArray[np.float64],
     n_samples: int,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Log marginal likelihood of one block for J candidate phase maps.
+    """Log marginal likelihood of one block under one task for J candidate phase maps.
 
     The observation noise is diagonal with one variance per observed dimension, so
-    ``A = Phi^T R^-1 Phi`` is block-diagonal with blocks ``G / r_d`` (``G = phi^T phi``).
+    ``A = Phi^T R^-1 Phi`` is block-diagonal with blocks ``G / r_d`` (``G = phi^T phi``);
+    ``L^T A L`` is one stacked product.
 
     Parameters
     ----------
-    mu : ndarray, shape (d * M,) or (K, d * M)
-        Prior weight mean of the observed dimensions (optionally for K tasks at once).
-    chol : ndarray, shape (d * M, d * M) or (K, d * M, d * M)
+    mu : ndarray, shape (d * M,)
+        Prior weight mean of the observed dimensions.
+    chol : ndarray, shape (d * M, d * M)
         Cholesky factor of their prior weight covariance.
     gram : ndarray, shape (J, M, M)
         ``phi^T phi`` for each candidate.
@@ -59,62 +60,54 @@ def batched_log_marginal(
         ``phi^T y`` for each candidate.
     sumsq : ndarray, shape (d,)
         ``sum_t y_t^2`` per dimension.
-    noise : ndarray, shape (d,) or (K, d)
+    noise : ndarray, shape (d,)
         Observation noise variances.
     n_samples : int
         Number of observed time steps.
 
     Returns
     -------
-    ll : ndarray, shape (J,) or (K, J)
+    ll : ndarray, shape (J,)
         Log marginal likelihoods.
-    c : ndarray, shape ([K,] J, dM, dM)
+    c : ndarray, shape (J, dM, dM)
         Cholesky factors of ``B = I + L^T A L``.
-    u : ndarray, shape ([K,] J, dM)
+    u : ndarray, shape (J, dM)
         Whitened innovations ``C^-1 L^T Phi^T R^-1 (y - Phi mu)``.
     """
-    if mu.ndim == 1:
-        return _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples)
-    noise = np.atleast_2d(noise)
-    n_tasks, n_cand, m = mu.shape[0], gram.shape[0], gram.shape[-1]
-    d = noise.shape[1]
+    if np.ndim(mu) != 1:
+        raise ValueError(f"mu must have shape (d * M,) (one task), got shape {np.shape(mu)}")
+    n_cand, m = gram.shape[0], gram.shape[-1]
+    d = noise.shape[0]
     p = m * d
+    inv_sd = 1.0 / np.sqrt(noise)
+    k_mat = chol * np.repeat(inv_sd, m)[:, None]  # rows of block k scaled by r_k^-1/2
+    gk = np.concatenate([gram @ k_mat[k * m : (k + 1) * m] for k in range(d)], axis=1)
     # Augmented matrix [[B, v], [v^T, s]]: its Cholesky factor holds C (factor of B) and, in
-    # its last row, u = C^-1 v and sqrt(s - u^T u); one factorisation gives the determinant
-    # and the Woodbury quadratic form without a separate triangular solve.
-    btl = np.zeros((n_tasks, n_cand, p, p))
-    v = np.zeros((n_tasks, n_cand, p))
-    r_r = np.zeros((n_tasks, n_cand))
-    for k in range(d):
-        lk = np.ascontiguousarray(chol[:, k * m : (k + 1) * m])  # (K, M, P)
-        muk = np.ascontiguousarray(mu[:, k * m : (k + 1) * m])  # (K, M)
-        rk = noise[:, k][:, None]  # (K, 1)
-        # L_k^T G L_k / r_k for every task and candidate, as (K*J) stacked products
-        gl = (gram[None] @ lk[:, None]).reshape(n_tasks, n_cand, m, p)  # (K, J, M, P)
-        lkt = np.ascontiguousarray(np.swapaxes(lk, 1, 2)) / rk[..., None]  # (K, P, M)
-        btl += lkt[:, None] @ gl
-        gmu = muk @ gram  # (J, K, M): G mu (G symmetric)
-        gmu = np.swapaxes(gmu, 0, 1)  # (K, J, M)
-        gk = (cross[None, :, :, k] - gmu) / rk[..., None]  # Phi^T R^-1 (y - Phi mu)
-        v += gk @ lk  # (K, J, P)
-        r_r += (sumsq[k] - 2.0 * (muk @ cross[:, :, k].T) + (gmu * muk[:, None]).sum(-1)) / rk
-    aug = np.empty((n_tasks, n_cand, p + 1, p + 1))
-    aug[:, :, :p, :p] = btl
+    # its last row, u = C^-1 v; one factorisation gives the determinant and the Woodbury
+    # quadratic form without a separate triangular solve.
+    aug = np.empty((n_cand, p + 1, p + 1))
+    aug[:, :p, :p] = k_mat.T @ gk  # sum_k L_k^T G L_k / r_k, shape (J, P, P)
     idx = np.arange(p)
-    aug[:, :, idx, idx] += 1.0
-    aug[:, :, p, :p] = v
-    aug[:, :, :p, p] = v
+    aug[:, idx, idx] += 1.0
+    mus = mu.reshape(d, m)
+    gmu = gram @ mus.T  # (J, M, d): G mu_k
+    res = (cross - gmu) * inv_sd  # whitened Phi^T R^-1/2 (y - Phi mu), per block
+    v = np.swapaxes(res, 1, 2).reshape(n_cand, p) @ k_mat  # L^T Phi^T R^-1 (y - Phi mu)
+    r_r = ((sumsq - 2.0 * np.einsum("jmk,km->jk", cross, mus)
+            + np.einsum("jmk,km->jk", gmu, mus)) / noise).sum(-1)  # fmt: skip
+    aug[:, p, :p] = v
+    aug[:, :p, p] = v
     # u^T u = v^T B^-1 v <= v^T v because B >= I, so this keeps the augmented matrix PD
-    aug[:, :, p, p] = (v * v).sum(-1) + 1.0
+    aug[:, p, p] = (v * v).sum(-1) + 1.0
     full = np.linalg.cholesky(aug)
-    c = full[:, :, :p, :p]
-    u = full[:, :, p, :p]
+    c = full[:, :p, :p]
+    u = full[:, p, :p]
     # Woodbury for the quadratic form and the matrix determinant lemma for
-    # log |Phi Sigma Phi^T + R| (see predictor._linalg).
+    # log |Phi Sigma Phi^T + R| (see predictor._linalg)
     quad = r_r - (u * u).sum(-1)
-    logdet = n_samples * np.log(noise).sum(-1)[:, None] + 2.0 * np.log(
-        np.diagonal(c, axis1=-2, axis2=-1)
-    ).sum(-1)
+    logdet = n_samples * np.log(noise).sum() + 2.0 * np.log(np.diagonal(c, axis1=-2, axis2=-1)).sum(
+        -1
+    )
     ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
     return ll, c, u
 
@@ -231,35 +224,3 @@ def _pair_log_marginal(
     log_r = np.log(noise).sum(-1)  # (K,)
     logdet = ((n_samples - m) * log_r + logdet_sigma)[task_of] + logdet_h
     return -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
-
-
-def _log_marginal_one(mu, chol, gram, cross, sumsq, noise, n_samples):
-    """Single-task :func:`batched_log_marginal`, with one stacked product for ``L^T A L``."""
-    n_cand, m = gram.shape[0], gram.shape[-1]
-    d = noise.shape[0]
-    p = m * d
-    inv_sd = 1.0 / np.sqrt(noise)
-    k_mat = chol * np.repeat(inv_sd, m)[:, None]  # rows of block k scaled by r_k^-1/2
-    gk = np.concatenate([gram @ k_mat[k * m : (k + 1) * m] for k in range(d)], axis=1)
-    aug = np.empty((n_cand, p + 1, p + 1))
-    aug[:, :p, :p] = k_mat.T @ gk  # sum_k L_k^T G L_k / r_k, shape (J, P, P)
-    idx = np.arange(p)
-    aug[:, idx, idx] += 1.0
-    mus = mu.reshape(d, m)
-    gmu = gram @ mus.T  # (J, M, d): G mu_k
-    res = (cross - gmu) * inv_sd  # whitened Phi^T R^-1/2 (y - Phi mu), per block
-    v = np.swapaxes(res, 1, 2).reshape(n_cand, p) @ k_mat  # L^T Phi^T R^-1 (y - Phi mu)
-    r_r = ((sumsq - 2.0 * np.einsum("jmk,km->jk", cross, mus)
-            + np.einsum("jmk,km->jk", gmu, mus)) / noise).sum(-1)  # fmt: skip
-    aug[:, p, :p] = v
-    aug[:, :p, p] = v
-    aug[:, p, p] = (v * v).sum(-1) + 1.0
-    full = np.linalg.cholesky(aug)
-    c = full[:, :p, :p]
-    u = full[:, p, :p]
-    quad = r_r - (u * u).sum(-1)
-    logdet = n_samples * np.log(noise).sum() + 2.0 * np.log(np.diagonal(c, axis1=-2, axis2=-1)).sum(
-        -1
-    )
-    ll = -0.5 * (n_samples * d * _LOG_2PI + logdet + quad)
-    return ll, c, u

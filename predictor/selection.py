@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from .promp import NotFittedError
 from .recognition import IntentionModel, Prediction, Recognition
 
-__all__ = ["SelectedModel", "cross_validate", "inner_posteriors"]
+__all__ = ["SelectedModel", "cross_validate", "inner_posteriors", "resample_span"]
 
 
 def observed_counts(
@@ -48,7 +48,12 @@ def observed_counts(
     return [max(k, 2) for k in ks if k < n - 1]
 
 
-def _resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
+def resample_span(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
+    """Resample ``y`` (len(t), d) at n points evenly spread over its own span ``t[0]..t[-1]``.
+
+    The remainder RMSE of ``scripts/seed_eval.py`` compares a prediction and the truth each
+    resampled this way, so that a timing error does not count as a path error.
+    """
     if len(t) < 2 or t[-1] <= t[0]:
         return np.repeat(y[-1:], n, axis=0)
     s = (t - t[0]) / (t[-1] - t[0])
@@ -113,8 +118,8 @@ def cross_validate(
                     if with_rmse:
                         pred = model.predict(t[:n_obs], y[:n_obs])
                         rec = pred.recognition
-                        truth = _resample(t[n_obs - 1 :], y[n_obs - 1 :, :3])
-                        guess = _resample(pred.times, pred.mean[:, :3])
+                        truth = resample_span(t[n_obs - 1 :], y[n_obs - 1 :, :3])
+                        guess = resample_span(pred.times, pred.mean[:, :3])
                         errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
                     else:
                         rec = model.recognise(t[:n_obs], y[:n_obs])

@@ -35,7 +35,7 @@ from predictor.ensemble import PooledModel
 from predictor.evaluation import parse_number_list
 from predictor.io import load_dataset, load_record
 from predictor.recognition import IntentionModel
-from predictor.selection import SelectedModel
+from predictor.selection import SelectedModel, resample_span
 from predictor.tuning import tune_multi_task, tune_single_task
 
 #: The two phase models behind the project's methods: the onset-aligned, start-relative phase
@@ -150,17 +150,9 @@ def make_model(method: str):
     raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")
 
 
-def resample(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
-    if len(t) < 2 or t[-1] <= t[0]:
-        return np.repeat(y[-1:], n, axis=0)
-    s = (t - t[0]) / (t[-1] - t[0])
-    u = np.linspace(0, 1, n)
-    return np.stack([np.interp(u, s, y[:, d]) for d in range(y.shape[1])], axis=1)
-
-
 def score(pred, rec_time, rec_pos, n_obs):
-    truth = resample(rec_time[n_obs - 1 :], rec_pos[n_obs - 1 :])
-    guess = resample(pred.times, pred.mean[:, :3])
+    truth = resample_span(rec_time[n_obs - 1 :], rec_pos[n_obs - 1 :])
+    guess = resample_span(pred.times, pred.mean[:, :3])
     err = np.linalg.norm(guess - truth, axis=1)
     rmse = float(np.sqrt(np.mean(err**2))) * 1000
     endpoint = float(err[-1]) * 1000

@@ -248,6 +248,16 @@ def test_bad_arguments(heights_model):
         ProMPAgent(heights_model, gain=-1.0)
     with pytest.raises(TypeError, match="fitted IntentionModel, got NoneType"):
         ProMPAgent(None)
+    for kwargs, match in [
+        ({"max_hand_speed": float("nan")}, "max_hand_speed must be a positive number"),
+        ({"recognise_every": 0}, "recognise_every must be >= 1 and n_points >= 2"),
+        ({"n_points": 1}, "recognise_every must be >= 1 and n_points >= 2"),
+        ({"end_point": "anywhere"}, "end_point must be one of"),
+        ({"end_point": "demos", "goal_points": {"top": [0, 0, 0]}}, "needs goal_points for every"),
+        ({"duration_scale": 0.0}, "duration_scale must be > 0, got 0.0"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            ProMPAgent(heights_model, **kwargs)
 
 
 def test_true_duration_ceiling_reads_info_and_reaches(flt_model):

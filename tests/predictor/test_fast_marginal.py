@@ -75,3 +75,9 @@ def test_cov_trajectory_equals_explicit_product():
     big = np.stack([np.kron(np.eye(pm.n_dims_), row[None]) for row in phi])  # (n, D, D*M)
     ref = big @ pm.weight_cov_ @ np.swapaxes(big, 1, 2)
     np.testing.assert_allclose(pm.cov_trajectory(z), ref, rtol=1e-10, atol=1e-14)
+
+
+def test_reference_form_takes_one_task():
+    with pytest.raises(ValueError, match=r"mu must have shape \(d \* M,\) \(one task\)"):
+        batched_log_marginal(np.zeros((2, 6)), np.eye(6), np.zeros((4, 3, 3)),
+                             np.zeros((4, 3, 2)), np.zeros(2), np.ones(2), 10)  # fmt: skip

@@ -160,3 +160,49 @@ def test_positions_predict_forces_with_group_noise():
         group_noise(3, {"position": ([0, 1], 1e-6)})
     with pytest.raises(ValueError, match="overlap"):
         group_noise(2, {"a": ([0, 1], 1.0), "b": ([1], 1.0)})
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"trajectories": np.zeros((10, 2))}, "wrap a single demonstration in a list"),
+        ({"times": [np.linspace(0, 1, 40)]}, r"times must have one entry per demonstration \(6\)"),
+        ({"dt": 0.0}, "dt must be a positive finite float, got 0.0"),
+        ({"dt": float("nan")}, "dt must be a positive finite float"),
+        ({"times": "short"}, r"times\[0\] must have 40 entries"),
+        ({"times": "reversed"}, r"times\[0\] must be finite and strictly increasing"),
+        ({"onsets": [0.0, 0.1]}, r"onsets must have shape \(6,\), got \(2,\)"),
+        ({"ends": [0.3]}, r"ends must have shape \(6,\), got \(1,\)"),
+        ({"onsets": [0.6] * 6}, "demonstration 0: expected 0 <= onset < end"),
+        ({"ends": [9.0] * 6}, "demonstration 0: expected 0 <= onset < end"),
+    ],
+)
+def test_fit_refuses_inconsistent_times_onsets_and_ends(kwargs, match):
+    demos, times = make_demos(np.random.default_rng(2), n=6)
+    args = {"trajectories": demos, "times": times, **kwargs}
+    if isinstance(args["times"], str):
+        t0 = times[0] if args["times"] == "reversed" else times[0][:-1]
+        args["times"] = [t0[::-1] if args["times"] == "reversed" else t0, *times[1:]]
+    if "dt" in kwargs:
+        args["times"] = None
+    with pytest.raises(ValueError, match=match):
+        ProMP(n_basis=4).fit(args.pop("trajectories"), **args)
+
+
+def test_bad_model_settings_and_query_dims():
+    demos, times = make_demos(np.random.default_rng(3), n=4)
+    with pytest.raises(ValueError, match="prior_strength must be > 0, got 0"):
+        ProMP(n_basis=4, prior_strength=0).fit(demos, times)
+    with pytest.raises(ValueError, match="quaternion_dims must be 4 column indices in"):
+        ProMP(n_basis=4, quaternion_dims=(0, 1, 2)).fit(demos, times)
+    m = ProMP(n_basis=4).fit(demos, times)
+    z, y = np.linspace(0, 0.5, 5), demos[0][:5]
+    for dims in ([], [0, 0, 1], [3]):
+        with pytest.raises(ValueError, match=r"dims must be distinct indices in \[0, 3\)"):
+            m.condition(z, y[:, : max(len(dims), 1)], dims=dims)
+    with pytest.raises(ValueError, match="noise variances must be finite and >= 0"):
+        m.condition(z, y, noise=-1.0)
+    with pytest.raises(ValueError, match=r"phases must have one entry per observation \(5\)"):
+        m.condition(z[:4], y)
+    with pytest.raises(ValueError, match="at least one sample, got 0"):
+        m.condition(z[:0], y[:0])

@@ -101,6 +101,8 @@ def test_bad_observations():
         ({"onset_threshold": -0.01}, "onset_threshold must be a positive"),
         ({"arrival_threshold": 0.0}, "arrival_threshold must be a positive"),
         ({"max_dwell": -1}, "max_dwell must be an integer"),
+        ({"point_estimate": "median"}, "point_estimate must be 'mean' or 'map', got 'median'"),
+        ({"noise_inflation": 0.0}, "noise_inflation must be > 0, got 0.0"),
     ],
 )
 def test_bad_hyperparameters_are_refused_at_fit(params, match):
@@ -278,3 +280,106 @@ def test_survival_evidence_adds_the_probability_of_a_movement_still_under_way():
     np.testing.assert_allclose(
         r_on.durations["slow"].duration_mean, r_off.durations["slow"].duration_mean
     )
+
+
+def test_margin_and_entropy_of_the_task_posterior():
+    from scipy.stats import entropy
+
+    rng = np.random.default_rng(7)
+    demos, times = dataset(rng, n=4)
+    model = IntentionModel(n_basis=6, noise=1e-4).fit(demos, times)
+    t, y = reach(GOALS["a"], 0.8, onset=0.2, rng=rng)
+    for n_obs in (25, 40, 60):
+        rec = model.recognise(t[:n_obs], y[:n_obs])
+        p = np.sort(rec.posterior)[::-1]
+        assert rec.margin == pytest.approx(p[0] - p[1], abs=1e-15)
+        assert rec.entropy == pytest.approx(entropy(rec.posterior), rel=1e-12, abs=1e-300)
+        assert 0.0 <= rec.entropy <= np.log(3) + 1e-12
+    # limit cases: one certain task, and a uniform posterior
+    certain = type(rec)(rec.tasks, np.array([0.0, 1.0, 0.0]), rec.log_evidence, rec.durations)
+    assert certain.entropy == 0.0 and certain.margin == 1.0
+    flat = type(rec)(rec.tasks, np.full(3, 1 / 3), rec.log_evidence, rec.durations)
+    assert flat.entropy == pytest.approx(np.log(3)) and flat.margin == 0.0
+
+
+def test_onset_likelihood_is_the_log_normal_of_the_wait():
+    from scipy.stats import lognorm
+
+    j = OnsetDurationPrior.fit([0.1, 0.2, 0.4, 0.25], [0.5, 1.0, 2.0, 0.9])
+    (m0, _), ((c00, _), _) = j.mean, j.cov
+    sd = np.sqrt(c00)
+    for onset in (0.05, 0.2, 0.7):
+        ref = lognorm.logpdf(onset, s=sd, scale=np.exp(m0))
+        assert j.onset_log_likelihood(onset, 1.0) == pytest.approx(ref, rel=1e-12)
+    # not started yet after t_last: the probability that the wait is longer
+    assert j.onset_log_likelihood(None, 0.3) == pytest.approx(
+        lognorm.logsf(0.3, s=sd, scale=np.exp(m0)), rel=1e-12
+    )
+
+
+def test_onset_evidence_adds_the_wait_likelihood_of_each_task():
+    rng = np.random.default_rng(8)
+    demos, times = dataset(rng, n=5)
+    params = dict(n_basis=6, noise=1e-4, onset_threshold=0.005, onset_prior=True)
+    plain = IntentionModel(**params).fit(demos, times)
+    with_wait = IntentionModel(**params, onset_evidence=True).fit(demos, times)
+    t, y = reach(GOALS["a"], 0.8, onset=0.3, rng=rng)
+    for n_obs in (20, 45):  # before and after the onset
+        a = plain.recognise(t[:n_obs], y[:n_obs])
+        b = with_wait.recognise(t[:n_obs], y[:n_obs])
+        onset = a.durations["a"].onset if n_obs == 45 else None
+        for i, k in enumerate(plain.tasks_):
+            prior = plain.duration_priors_[k]
+            expected = prior.onset_log_likelihood(onset, t[n_obs - 1] - t[0])
+            assert expected != 0.0
+            assert b.log_evidence[i] - a.log_evidence[i] == pytest.approx(expected, abs=1e-9)
+
+
+def test_onset_offsets_average_the_evidence_over_the_offsets():
+    rng = np.random.default_rng(9)
+    demos, times = dataset(rng, n=5)
+    params = dict(n_basis=6, noise=1e-4, onset_threshold=0.005)
+    t, y = reach(GOALS["b"], 0.8, onset=0.2, rng=rng)
+    t, y = t[:45], y[:45]
+
+    def rec(offsets):
+        return IntentionModel(**params, onset_offsets=offsets).fit(demos, times).recognise(t, y)
+
+    base, zero, twice = rec(None), rec((0.0,)), rec((0.0, 0.0))
+    for r in (zero, twice):  # the detected onset alone: the plain model
+        np.testing.assert_allclose(r.log_evidence, base.log_evidence, rtol=1e-12)
+        np.testing.assert_allclose(r.posterior, base.posterior, rtol=1e-10, atol=1e-15)
+    early, late, both = rec((-0.04,)), rec((0.03,)), rec((-0.04, 0.03))
+    expected = np.logaddexp(early.log_evidence, late.log_evidence) - np.log(2)
+    np.testing.assert_allclose(both.log_evidence, expected, rtol=1e-12)
+    assert not np.allclose(early.log_evidence, late.log_evidence)  # the offsets matter
+    # durations from each task's most likely offset
+    for i, k in enumerate(both.tasks):
+        pick = early if early.log_evidence[i] >= late.log_evidence[i] else late
+        assert both.durations[k].onset == pytest.approx(pick.durations[k].onset)
+
+
+def test_adaptive_grid_with_few_candidates_is_the_exhaustive_one():
+    rng = np.random.default_rng(10)
+    demos, times = dataset(rng, n=4)
+    model = IntentionModel(n_basis=6, noise=1e-4, onset_threshold=0.005, n_durations=12)
+    model.fit(demos, times)
+    t, y = reach(GOALS["c"], 0.8, onset=0.2, rng=rng)
+    ref = model.recognise(t[:40], y[:40])
+    model.grid_search = "adaptive"
+    for stride in (1, 6, 100):  # no coarse pass: every allowed candidate is evaluated
+        model.adaptive_stride = stride
+        r = model.recognise(t[:40], y[:40])
+        np.testing.assert_array_equal(r.log_evidence, ref.log_evidence)
+    model.grid_search = "coarse"
+    with pytest.raises(ValueError, match="grid_search must be 'exhaustive' or 'adaptive'"):
+        model.recognise(t[:40], y[:40])
+
+
+def test_forcing_an_unknown_task_is_refused():
+    demos, times = dataset(np.random.default_rng(11), n=3)
+    model = IntentionModel(n_basis=6, noise=1e-4).fit(demos, times)
+    t, y = reach(GOALS["a"], 0.8)
+    with pytest.raises(ValueError, match=r"unknown task 'z'; tasks are \('a', 'b', 'c'\)"):
+        model.predict(t[:20], y[:20], task="z")
+    assert model.predict(t[:20], y[:20], task="c").task == "c"

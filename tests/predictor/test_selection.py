@@ -24,3 +24,15 @@ def test_selection_prefers_the_working_configuration():
         SelectedModel([good]).predict(t, y)
     with pytest.raises(ValueError, match="at least one"):
         SelectedModel([]).fit(demos, times)
+
+
+def test_resample_span_spreads_points_over_the_span():
+    from predictor.selection import resample_span
+
+    t = np.array([2.0, 2.1, 2.5, 3.0])  # uneven sampling
+    y = np.c_[t - 2.0, 3.0 * (t - 2.0)]
+    out = resample_span(t, y, n=5)
+    u = np.linspace(0.0, 1.0, 5)
+    np.testing.assert_allclose(out, np.c_[u, 3 * u], atol=1e-12)  # linear: exact
+    # one sample (or no span): its value repeated
+    np.testing.assert_array_equal(resample_span(t[:1], y[:1], n=3), np.repeat(y[:1], 3, axis=0))

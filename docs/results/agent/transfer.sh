@@ -2,9 +2,9 @@
 # Transfer check of one human calibration (docs/env.md): env ProMPs on the recorded people, and
 # recorded ProMPs driving the agent in the env. Usage: docs/results/agent/transfer.sh v2|v3
 # (writes results/<version>/; copy the JSON to docs/results/agent/<version>/). The models use
-# the configuration the v0 and v1 checks used (heights: the Heights-v1 section, M = 12, noise
-# 3e-6; FLT: the defaults, M = 12, noise 1e-5, as in the FLT-v0 section), so that the checks
-# differ only in the person.
+# the configuration the v1 check used (heights: the Heights-v1 section, M = 12, noise 3e-6;
+# FLT: the defaults, M = 12, noise 1e-5, as in the FLT-v0 section), so that the checks differ
+# only in the person. (The v0 check used the v0 sections: docs/results/agent/v0/transfer.sh.)
 set -e
 V=${1:?usage: transfer.sh VERSION (v2, v3)}
 cd "$(dirname "$0")/../../.."

@@ -119,7 +119,7 @@ def main(argv=None):
         ("--basis", min(args.basis), 2, None),
         ("--durations", args.durations, 2, None),
         ("--observed", args.observed, 2, n_test),
-        ("--reps", args.reps, 1, args.observed - 1),  # the online loop needs a warm-up sample
+        ("--reps", args.reps, 1, args.observed),  # the online updates time the last reps samples
     ]
     for flag, value, lo, hi in limits:
         if value < lo or (hi is not None and value > hi):

@@ -33,7 +33,8 @@ def test_small_run_writes_the_issue_keys(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["--reps", "0"], "--reps must be in [1, 299]"),  # a median of nothing is NaN
+        (["--reps", "0"], "--reps must be in [1, 300]"),  # a median of nothing is NaN
+        (["--reps", "301"], "--reps must be in [1, 300]"),  # more updates than samples
         (["--observed", "0"], "--observed must be in [2, 380]"),
         (["--observed", "500"], "--observed must be in [2, 380]"),  # longer than the reach
         (["--basis", "1", "8"], "--basis must be >= 2"),

@@ -16,12 +16,14 @@ row of ``docs/results/agent/v3_variants/heights_v3_30demos_300val.json`` (30 per
 
 Usage::
 
-    MUJOCO_GL=egl .venv/bin/python docs/results/agent/release_state_classifier.py --n-train 30
+    MUJOCO_GL=egl .venv/bin/python docs/results/agent/release_state_classifier.py --n-train 30 \
+        --json docs/results/agent/release_state_classifier.json
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -87,6 +89,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--env", default="icub_collab_env/Heights-v3")
     ap.add_argument("--n-train", type=int, default=30, help="training demonstrations per target")
     ap.add_argument("--n-val", type=int, default=100, help="validation demonstrations per target")
+    ap.add_argument("--json", type=Path, help="also write the figures here")
     args = ap.parse_args(argv)
     train = simulate(args.env, args.n_train, seed0=60000)
     val = simulate(args.env, args.n_val)
@@ -108,6 +111,11 @@ def main(argv: list[str] | None = None) -> None:
     rows["all times"] = [score(model, val, f) for f in FRACTIONS]
     for name, row in rows.items():
         print(f"{name:14s}", " / ".join(f"{v:.1f}" for v in row), "% at", FRACTIONS)
+    if args.json:
+        config = vars(args) | {"json": str(args.json), "train_seed0": 60000}
+        pct = {k: [round(float(v), 2) for v in r] for k, r in rows.items()}
+        out = {"config": config, "fractions": FRACTIONS, "recognition_pct": pct}
+        args.json.write_text(json.dumps(out, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -8,8 +8,11 @@ right MAP tasks and the mean remainder RMSE (mm) of the MAP and of the mixture p
 Usage::
 
     OMP_NUM_THREADS=1 .venv/bin/python docs/results/predictor/mixture_calibration.py
+
+It also writes ``mixture_calibration.json`` beside itself.
 """
 
+import json
 import sys
 from pathlib import Path
 
@@ -47,12 +50,23 @@ def main() -> None:
     print(f"{len(r)} tests: recognition {100 * r[:, 0].mean():.1f} %, mean MAP probability "
           f"{r[:, 1].mean():.2f}, RMSE MAP {r[:, 2].mean():.1f} mm, "
           f"mixture {r[:, 3].mean():.1f}")  # fmt: skip
+    out = {"data": "results/i4mix/sim_Heights-v3", "model": {"n_basis": 12, "noise": 1e-5},
+           "observed": 0.3, "n_tests": len(r), "recognition_pct": 100 * r[:, 0].mean(),
+           "map_probability_mean": r[:, 1].mean(), "rmse_map_mm": r[:, 2].mean(),
+           "rmse_mixture_mm": r[:, 3].mean(), "bins": []}  # fmt: skip
     for lo, hi in ((0.0, 0.6), (0.6, 0.9), (0.9, 0.999), (0.999, 1.01)):
         s = (r[:, 1] >= lo) & (r[:, 1] < hi)
         if s.any():
             print(f"MAP probability [{lo}, {min(hi, 1.0)}): {s.sum()} tests, right "
                   f"{100 * r[s, 0].mean():.0f} %, RMSE MAP {r[s, 2].mean():.1f} mm, "
                   f"mixture {r[s, 3].mean():.1f}")  # fmt: skip
+            out["bins"].append({
+                "map_probability": [lo, min(hi, 1.0)], "n_tests": int(s.sum()),
+                "right_pct": 100 * r[s, 0].mean(), "rmse_map_mm": r[s, 2].mean(),
+                "rmse_mixture_mm": r[s, 3].mean(),
+            })  # fmt: skip
+    out = json.loads(json.dumps(out, default=float))
+    (Path(__file__).with_suffix(".json")).write_text(json.dumps(out, indent=1) + "\n")
 
 
 if __name__ == "__main__":

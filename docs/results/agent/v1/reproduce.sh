@@ -19,10 +19,17 @@ done
 .venv/bin/python scripts/evaluate.py --env $(V1 sorting) --agent all --model $O/model_sorting.npz --episodes 60 \
      --release 0.3,0.4 --seed 10000 --json $O/eval_sorting.json --no-progress
 # transfer: env (v1) ProMPs on the recorded people, and recorded ProMPs driving the agent in v1
+# Both directions use the position-only configuration of the first v1 run: the Heights-v1
+# section, and for FLT the FLT-v0 section (the FLT-v1 section of then). The revisited FLT-v1
+# section adds the wrench, which the recordings carry only as Gazebo's noisy estimate: with
+# it the FLT figures fall to 36.7 / 48.3 % (env ProMPs on the recordings) and 66.7 / 51.1 %
+# (recorded ProMPs in the env), against 70.0 / 81.7 and 97.8 / 86.7 % (eighth session).
 for t in heights FLT; do
-  .venv/bin/python scripts/evaluate.py --recordings ../shared/seed-data/$t --model $O/model_$t.npz --release 0.3,0.4 --json $O/transfer_$t.json --no-progress
   id=$([ $t = heights ] && echo icub_collab_env/Heights-v1 || echo icub_collab_env/FLT-v1)
-  .venv/bin/python scripts/fit_promps.py ../shared/seed-data/$t --out $O/model_rec_$t.npz --env $id
+  cfg=$([ $t = heights ] && echo icub_collab_env/Heights-v1 || echo icub_collab_env/FLT-v0)
+  .venv/bin/python scripts/fit_promps.py $O/demos_$t --out $O/model_transfer_$t.npz --env $cfg
+  .venv/bin/python scripts/evaluate.py --recordings ../shared/seed-data/$t --model $O/model_transfer_$t.npz --release 0.3,0.4 --json $O/transfer_$t.json --no-progress
+  .venv/bin/python scripts/fit_promps.py ../shared/seed-data/$t --out $O/model_rec_$t.npz --env $cfg
   .venv/bin/python scripts/evaluate.py --env $id --agent promp --model $O/model_rec_$t.npz --episodes 45 --release 0.3,0.4 --seed 10000 --json $O/rec2env_$t.json --no-progress
 done
 # control: the transfer with the v0 noise (1e-5) instead of the v1 choice (3e-6)

@@ -1,0 +1,116 @@
+#!/usr/bin/env python
+"""Compare result JSON files regenerated from their commands with the committed ones.
+
+Every committed figure comes from a seeded command (the docs name it), so a re-run must give
+the same rows. This compares the row lists written by ``evaluate.py``, ``seed_eval.py`` and
+the transfer check: rows are matched by their identity keys (env, agent, release, dataset,
+method, protocol, observed) and every other field must be equal, except the timings
+(latencies, milliseconds per prediction), which depend on the machine's load, and the model
+path (a re-run into a scratch folder names another one). Exit status 1 when a file differs.
+
+Example::
+
+    python scripts/check_regenerated.py docs/results/agent/v2 results/regen/v2
+    python scripts/check_regenerated.py docs/results/predictor/sim_FLT_singles.json new.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+IDENTITY = ("env", "agent", "release", "dataset", "method", "protocol", "observed", "prediction")
+IGNORED = {
+    "latency_median_ms",
+    "latency_p99_ms",
+    "latency_max_ms",
+    "ms_per_prediction",
+    "model",
+    "note",
+}
+
+
+def _rows(path: Path) -> list[dict]:
+    data = json.loads(path.read_text())
+    if not isinstance(data, list) or not all(isinstance(r, dict) for r in data):
+        raise ValueError(f"{path}: expected a JSON list of row objects, got {type(data).__name__}")
+    return data
+
+
+def _key(row: dict) -> tuple:
+    return tuple(row.get(k) for k in IDENTITY)
+
+
+def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
+    """List the differences between two row lists (empty when they agree), one line each."""
+    by_key = {_key(r): r for r in new}
+    diffs = []
+    for row in old:
+        k = _key(row)
+        other = by_key.pop(k, None)
+        label = ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, k, strict=True) if v is not None)
+        if other is None:
+            diffs.append(f"row {label}: missing from the new file")
+            continue
+        for field, value in row.items():
+            if field in IGNORED or field in IDENTITY:
+                continue
+            if other.get(field) != value:
+                diffs.append(f"row {label}: {field} {value!r} -> {other.get(field)!r}")
+    for k in by_key:
+        label = ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, k, strict=True) if v is not None)
+        diffs.append(f"row {label}: only in the new file")
+    return diffs
+
+
+def pairs(old: Path, new: Path) -> list[tuple[Path, Path]]:
+    """Pair committed and regenerated files: two files, or same-named files of two folders.
+
+    In folders, ``*.config.json``, ``model_*.json`` and ``*.episodes.json`` are skipped (the
+    configurations name their own paths and times; episodes are the rows' raw material).
+    """
+    if old.is_file() and new.is_file():
+        return [(old, new)]
+    if old.is_dir() and new.is_dir():
+        out = []
+        for f in sorted(old.glob("*.json")):
+            skip = f.name.endswith((".config.json", ".episodes.json")) or f.name.startswith(
+                "model_"
+            )
+            if not skip and (new / f.name).is_file():
+                out.append((f, new / f.name))
+        return out
+    raise ValueError(f"expected two files or two folders, got {old} and {new}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("committed", type=Path, help="committed file or folder")
+    ap.add_argument("regenerated", type=Path, help="regenerated file or folder")
+    args = ap.parse_args(argv)
+    try:
+        todo = pairs(args.committed, args.regenerated)
+    except ValueError as exc:
+        ap.error(str(exc))
+    if not todo:
+        ap.error(f"no file of {args.committed} has a namesake in {args.regenerated}")
+    failed = 0
+    for old, new in todo:
+        try:
+            diffs = compare_rows(_rows(old), _rows(new))
+        except ValueError as exc:
+            print(f"{old.name}: skipped ({exc})")
+            continue
+        print(f"{old.name}: {'identical' if not diffs else f'{len(diffs)} differences'}")
+        for d in diffs:
+            print(f"  {d}")
+        failed += bool(diffs)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""scripts/check_regenerated.py: a re-run's rows against the committed ones."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+_SPEC = importlib.util.spec_from_file_location(
+    "check_regenerated", Path(__file__).resolve().parents[1] / "scripts" / "check_regenerated.py"
+)
+check = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(check)
+
+ROW = {"env": "E", "agent": "promp", "release": 0.3, "episodes": 90, "success_pct": 80.0,
+       "latency_median_ms": 0.01, "model": "results/v3/model.npz"}  # fmt: skip
+
+
+def write(path, rows):
+    path.write_text(json.dumps(rows))
+    return path
+
+
+def test_timings_and_model_path_do_not_count(tmp_path):
+    new = dict(ROW, latency_median_ms=0.5, model="results/regen/v3/model.npz")
+    other = dict(ROW, release=0.4)
+    old_f = write(tmp_path / "old.json", [ROW, other])
+    new_f = write(tmp_path / "new.json", [other, new])  # order does not matter either
+    assert check.main([str(old_f), str(new_f)]) == 0
+
+
+def test_a_changed_figure_a_missing_row_and_an_extra_row_are_reported(tmp_path, capsys):
+    diffs = check.compare_rows([ROW], [dict(ROW, success_pct=76.7)])
+    assert diffs == ["row env=E, agent=promp, release=0.3: success_pct 80.0 -> 76.7"]
+    diffs = check.compare_rows([ROW], [dict(ROW, release=0.4)])
+    assert len(diffs) == 2 and "missing" in diffs[0] and "only in the new" in diffs[1]
+    old_dir, new_dir = tmp_path / "old", tmp_path / "new"
+    old_dir.mkdir(), new_dir.mkdir()
+    write(old_dir / "eval.json", [ROW])
+    write(new_dir / "eval.json", [dict(ROW, episodes=45)])
+    write(old_dir / "eval.config.json", {"argv": []})  # configurations are skipped
+    write(new_dir / "eval.config.json", {"argv": ["x"]})
+    assert check.main([str(old_dir), str(new_dir)]) == 1
+    out = capsys.readouterr().out
+    assert "eval.json: 1 differences" in out and "episodes 90 -> 45" in out
+    assert "config" not in out
+
+
+def test_bad_arguments(tmp_path):
+    f = write(tmp_path / "a.json", [ROW])
+    with pytest.raises(SystemExit) as exc:
+        check.main([str(f), str(tmp_path)])  # a file and a folder
+    assert exc.value.code == 2
+    with pytest.raises(ValueError, match="expected a JSON list of row objects, got dict"):
+        check._rows(write(tmp_path / "b.json", {"rows": []}))

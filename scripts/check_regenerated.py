@@ -43,6 +43,10 @@ def _key(row: dict) -> tuple:
     return tuple(row.get(k) for k in IDENTITY)
 
 
+def _label(key: tuple) -> str:
+    return ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, key, strict=True) if v is not None)
+
+
 def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
     """List the differences between two row lists (empty when they agree), one line each."""
     by_key = {_key(r): r for r in new}
@@ -50,7 +54,7 @@ def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
     for row in old:
         k = _key(row)
         other = by_key.pop(k, None)
-        label = ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, k, strict=True) if v is not None)
+        label = _label(k)
         if other is None:
             diffs.append(f"row {label}: missing from the new file")
             continue
@@ -59,9 +63,7 @@ def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
                 continue
             if other.get(field) != value:
                 diffs.append(f"row {label}: {field} {value!r} -> {other.get(field)!r}")
-    for k in by_key:
-        label = ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, k, strict=True) if v is not None)
-        diffs.append(f"row {label}: only in the new file")
+    diffs += [f"row {_label(k)}: only in the new file" for k in by_key]
     return diffs
 
 

@@ -259,7 +259,11 @@ class ProMPAgent:
         :class:`~predictor.online.IntentionPredictor`).
     undecided : {"commit", "stall"}
         At the release, with no task past ``threshold``: ``"commit"`` goes with the most
-        probable task anyway; ``"stall"`` holds the hand where the person left it.
+        probable task anyway; ``"stall"`` holds the hand where the person left it. A
+        guidance that outlasts every training demonstration (the model's
+        :meth:`~predictor.recognition.IntentionModel.longest_block`) leaves no duration to
+        match: the agent stops feeding the predictor then and stalls at the release with
+        either policy.
     features : sequence of {"position", "wrench", "quat"}
         Observed quantities fed to the predictor, in the model's dimension order.
     gain : float
@@ -432,6 +436,7 @@ class ProMPAgent:
         self.recognition_ = None
         self.release_time_: float | None = None
         self._n_guided = 0
+        self._too_long = False
         self._last_t = -np.inf
         self._f0: NDArray[np.float64] | None = None
         self._armed = False
@@ -494,7 +499,9 @@ class ProMPAgent:
                 self._times.append(t)
                 self._samples.append(y)
                 self._n_guided += 1
-                if released or self._n_guided % self.recognise_every == 0:
+                if self._too_long or not self.predictor.accepts(t):
+                    self._too_long = True  # longer than any demonstration: stall (_decide)
+                elif released or self._n_guided % self.recognise_every == 0:
                     state = self.predictor.update(t, y)
                     self.recognition_ = state.recognition
                 else:
@@ -508,6 +515,8 @@ class ProMPAgent:
 
     def _decide(self) -> tuple[str | None, Prediction | None]:
         """Task to execute and its predicted continuation at the release (None: stall)."""
+        if self._too_long:
+            return None, None
         if self.recognition_ is None:  # released before the first sample was recognised
             self.recognition_ = self.model.recognise_from_stats(
                 self.predictor.stats(), self.predictor.dims
@@ -625,7 +634,11 @@ class ProMPAgent:
 
     @property
     def stalled(self) -> bool:
-        """Whether the agent stalled at the release (undecided and ``undecided="stall"``)."""
+        """Whether the agent stalled at the release.
+
+        It stalls when undecided with ``undecided="stall"``, and after a guidance longer than
+        the model's longest block.
+        """
         return self.phase == "stalled"
 
     @property

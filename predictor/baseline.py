@@ -23,8 +23,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .duration import DurationEstimate
-from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories
-from .recognition import Prediction, Recognition
+from .promp import NotFittedError, ProMP, _as_2d_finite, _check_block_times, check_trajectories
+from .recognition import Prediction, Recognition, _check_n_points
 
 __all__ = ["Baseline2017"]
 
@@ -95,12 +95,20 @@ class Baseline2017:
         Returns
         -------
         prediction : Prediction
+
+        Raises
+        ------
+        ValueError
+            As :meth:`IntentionModel.predict`: ``n_points`` not an integer >= 2, observations
+            not finite or with the wrong number of dims, an empty block, or times that are not
+            one per observation, finite and strictly increasing.
         """
         if not hasattr(self, "promps_"):
             raise NotFittedError("this Baseline2017 is not fitted yet; call fit first")
+        _check_n_points(n_points)
         yy = _as_2d_finite(y, "observations", self.n_dims_)
-        tt = np.asarray(t, dtype=float).ravel()
-        tt = tt - tt[0]
+        t_raw = _check_block_times(t, yy.shape[0])
+        tt = t_raw - t_raw[0]
         dists, durs = [], {}
         for task in self.tasks_:
             pm = self.promps_[task]
@@ -126,7 +134,7 @@ class Baseline2017:
         t_end = max(dur, tt[-1])
         times = np.linspace(tt[-1], t_end, n_points)
         z = np.clip(times / dur, 0, 1)
-        t0 = float(np.asarray(t, dtype=float).ravel()[0])
+        t0 = float(t_raw[0])
         return Prediction(
             task,
             times + t0,

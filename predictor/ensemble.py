@@ -50,7 +50,8 @@ class PooledModel:
         Pool weights (normalised to sum to one); None gives equal weights. ``"cv"`` chooses
         them on the training demonstrations only: the members' task posteriors on held-out
         folds (:func:`predictor.selection.inner_posteriors`) score every weight vector of a
-        grid by the mean log pooled posterior of the true task.
+        grid by the mean log pooled posterior of the true task (``fit`` raises a ValueError
+        when the folds leave no held-out test, e.g. with 2 demonstrations per task).
     n_folds : int
         Inner folds for ``weights="cv"``.
     weight_grid : sequence of float
@@ -116,7 +117,7 @@ class PooledModel:
         from itertools import product
 
         from .promp import check_trajectories
-        from .selection import inner_posteriors
+        from .selection import _no_test_error, inner_posteriors
 
         ys = {
             k: check_trajectories(v, None if times is None else times[k], dt)[0]
@@ -127,6 +128,9 @@ class PooledModel:
             for k, v in demos.items()
         }
         posts, truth = inner_posteriors(self.members, ys, ts, self.n_folds)
+        if truth.size == 0:
+            # no held-out test to score the weights on (e.g. 2 demonstrations per task)
+            raise _no_test_error(ys, self.n_folds)
         if len(self.members) == 2:
             cands = [np.array([g, 1.0 - g]) for g in self.weight_grid]
         else:

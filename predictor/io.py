@@ -14,7 +14,9 @@ YARP datadumper logs
     ``<seq> <unix time> <values...>``) and ``info.log``. The Cartesian controller's
     ``state:o`` carries ``x y z ax ay az theta`` (root-frame position and axis-angle
     orientation); ``cartesianEndEffectorWrench:o`` carries ``fx fy fz mx my mz |f| |m|``. The
-    two logs of a session are aligned by their time stamps.
+    two logs of a session are aligned by their time stamps. A session folder holds its port
+    folders directly (``task/s1/{state:o, cartesianEndEffectorWrench:o}``) or one folder per
+    port group (``s/state/state:o_N``, ``s/cartesianEndEffectorWrench/...:o_N``).
 
 Every reader validates its input completely before returning: a malformed file raises
 :class:`RecordingFormatError` (a :class:`ValueError`) naming the file, the line and what was
@@ -415,15 +417,64 @@ def _record_sort_key(path: Path) -> tuple:
     return (str(path.parent), int(match.group(1)) if match else -1, path.name)
 
 
+def _is_port_dir(path: Path, pattern: re.Pattern[str]) -> bool:
+    return bool(pattern.match(path.name)) and (path / "data.log").is_file()
+
+
 def _find_wrench_dir(state_dir: Path) -> Path | None:
-    """Find the wrench port folder of the same session as ``state_dir``, if any."""
+    """Find the wrench port folder of the same session as ``state_dir``, if any.
+
+    Two layouts are searched, in this order:
+
+    * flat: the session folder holds its ports, ``session/{state:o, cartesianEndEffector
+      Wrench:o}``: the siblings of ``state_dir``;
+    * nested: one folder per port group, ``session/state/state:o_N`` and
+      ``session/cartesianEndEffectorWrench/cartesianEndEffectorWrench:o_N``; folders that
+      hold a ``state:o`` port of their own (another flat session) are not searched.
+
+    The wrench port must carry the same numeric suffix (``_N``) as the state port. When
+    several candidates remain at the first level that has any, the one whose time range
+    overlaps the state log is taken; none or several overlapping raise.
+
+    Raises
+    ------
+    RecordingFormatError
+        If several wrench logs could belong to the session and their time ranges do not
+        single one out.
+    """
     suffix = _STATE_DIR_RE.match(state_dir.name).group(1) or ""
-    session_root = state_dir.parent.parent
-    for candidate in sorted(session_root.glob("*/*")):
-        match = _WRENCH_DIR_RE.match(candidate.name)
-        if match and (match.group(1) or "") == suffix and (candidate / "data.log").is_file():
-            return candidate
-    return None
+
+    def matches(path: Path) -> bool:
+        if not _is_port_dir(path, _WRENCH_DIR_RE):
+            return False
+        return (_WRENCH_DIR_RE.match(path.name).group(1) or "") == suffix
+
+    def holds_state(folder: Path) -> bool:
+        return any(_is_port_dir(p, _STATE_DIR_RE) for p in folder.glob("state:o*"))
+
+    session = state_dir.parent
+    candidates = sorted(p for p in session.glob("*") if matches(p))
+    if not candidates:
+        candidates = sorted(
+            p
+            for p in session.parent.glob("*/*")
+            if p.parent != session and matches(p) and not holds_state(p.parent)
+        )
+    if len(candidates) <= 1:
+        return candidates[0] if candidates else None
+    stamps, _ = load_yarp_log(state_dir, _STATE_VALUES)
+    overlapping = []
+    for candidate in candidates:
+        w_stamps, _ = load_yarp_log(candidate, _WRENCH_VALUES)
+        if np.count_nonzero((stamps >= w_stamps[0]) & (stamps <= w_stamps[-1])) >= 2:
+            overlapping.append(candidate)
+    if len(overlapping) != 1:
+        raise RecordingFormatError(
+            f"expected one wrench log overlapping the state log {state_dir} in time "
+            f"[{stamps[0]:.3f}, {stamps[-1]:.3f}], got {len(overlapping)} among the candidates "
+            f"{[str(c) for c in candidates]}; pass wrench_dir to load_yarp_session explicitly"
+        )
+    return overlapping[0]
 
 
 def find_recordings(folder: str | Path) -> list[Path]:
@@ -467,8 +518,9 @@ def load_recordings(folder: str | Path, task: str | None = None) -> list[Recordi
     Raises
     ------
     RecordingFormatError
-        If the folder does not exist, holds no recording, or any recording is malformed
-        (nothing is returned in that case).
+        If the folder does not exist, holds no recording, any recording is malformed, or
+        several wrench logs could belong to a YARP session and their time ranges do not
+        single one out (nothing is returned in that case).
     """
     folder = Path(folder)
     if not folder.is_dir():
@@ -499,7 +551,8 @@ def load_dataset(
         ``seed-data/heights`` with ``bottom``, ``middle``, ``top``); the recordings of a task
         may lie at any depth below its folder.
     tasks : iterable of str, optional
-        Load only these tasks (in this order); by default every sub-folder, sorted by name.
+        Load only these tasks (in this order); by default every sub-folder, sorted by name,
+        except hidden ones (``.name``) and ``__pycache__`` that hold no recording.
 
     Returns
     -------
@@ -515,18 +568,36 @@ def load_dataset(
     root = Path(root)
     if not root.is_dir():
         raise RecordingFormatError(f"expected a dataset folder, got missing path {root}")
-    available = sorted(p.name for p in root.iterdir() if p.is_dir() and find_recordings(p))
+    # hidden folders (.git, .ipynb_checkpoints, ...) are task folders only if they hold
+    # recordings; every other sub-folder is a task folder and must hold one
+    folders = {
+        p.name: p
+        for p in root.iterdir()
+        if p.is_dir() and (not _is_hidden(p) or find_recordings(p))
+    }
     if tasks is None:
-        if not available:
+        names = sorted(folders)
+        if not names:
             raise RecordingFormatError(
                 f"expected one sub-folder per task with recordings below {root}, found none"
             )
-        names = available
     else:
         names = list(tasks)
-        missing = [t for t in names if t not in available]
+        missing = [t for t in names if t not in folders]
         if missing:
             raise RecordingFormatError(
-                f"expected task folders {missing} below {root}, found only {available}"
+                f"expected task folders {missing} below {root}, found only {sorted(folders)}"
             )
-    return {name: load_recordings(root / name, task=name) for name in names}
+    # every task folder checked before anything is loaded
+    empty = [name for name in names if not find_recordings(folders[name])]
+    if empty:
+        raise RecordingFormatError(
+            f"expected record<k>.txt files or YARP state:o folders below every task folder of "
+            f"{root}, found none in {empty}"
+        )
+    return {name: load_recordings(folders[name], task=name) for name in names}
+
+
+def _is_hidden(folder: Path) -> bool:
+    """Whether a folder is hidden (``.name``) or ``__pycache__``."""
+    return folder.name.startswith(".") or folder.name == "__pycache__"

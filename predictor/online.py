@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .calibration import _check_temperature, tempered_posterior
+from .duration import check_method
 from .recognition import BlockStats, IntentionModel, Prediction, Recognition
 
 __all__ = ["IntentionPredictor", "OnlineState", "UNDECIDED"]
@@ -54,7 +55,9 @@ class IntentionPredictor:
     Parameters
     ----------
     model : IntentionModel
-        A fitted model (``max_dwell`` must be None).
+        A fitted model (``max_dwell`` and ``onset_offsets`` must be None). The stream may
+        last as long as the model's :meth:`~predictor.recognition.IntentionModel.longest_block`;
+        a later sample is refused, as the batch methods refuse a longer block.
     threshold : float
         The predictor commits to a task once its posterior probability reaches this value;
         until then it reports ``"undecided"``. Once committed it keeps the decision unless
@@ -95,16 +98,34 @@ class IntentionPredictor:
         model._check_fitted()
         if model.max_dwell is not None:
             raise ValueError("online prediction needs a model with max_dwell=None")
+        if model.onset_offsets:
+            # the offsets change the phases of samples already added (see
+            # IntentionModel._recognise_block); the statistics here hold one onset
+            raise ValueError(
+                "online prediction needs a model with onset_offsets=None, "
+                f"got {model.onset_offsets!r}"
+            )
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"threshold must be in (0, 1], got {threshold!r}")
         self.model = model
         self.threshold = float(threshold)
         self.dims = list(range(model.n_dims_)) if dims is None else [int(d) for d in dims]
-        self.method = method
+        if any(d < 0 or d >= model.n_dims_ for d in self.dims) or len(set(self.dims)) != len(
+            self.dims
+        ):
+            raise ValueError(
+                f"dims must be distinct indices in [0, {model.n_dims_}), got {self.dims}"
+            )
+        self.method = None if method is None else check_method(method)
         self.sticky = sticky
         self.temperature = _check_temperature(temperature)
         od = model._onset_dims(model.n_dims_)
         self._onset_cols = [self.dims.index(d) for d in od if d in self.dims]
+        if model.onset_threshold is not None and not self._onset_cols:
+            raise ValueError(
+                f"onset detection needs the onset dims {od} among the observed dims {self.dims}"
+            )
+        self._longest = model.longest_block()
         self._basis = model.promps_[model.components_[0]].basis
         self.reset()
 
@@ -143,6 +164,11 @@ class IntentionPredictor:
             self._t0, self._y0 = float(t), y.copy()
         elif t <= self._t_last:
             raise ValueError(f"time stamps must increase: got {t} after {self._t_last}")
+        elif not self.accepts(t):
+            raise ValueError(
+                f"the observed block would last {t - self._t0:.3g} s, longer than any training "
+                f"demonstration can explain (longest {self._longest:.3g} s)"
+            )
         self._t_last = float(t)
         tr = float(t) - self._t0
         self._times.append(float(t))
@@ -172,6 +198,20 @@ class IntentionPredictor:
         self._sumsq += y_w * y_w
         self._n += 1
         self._y_last = yr
+
+    def accepts(self, t: float) -> bool:
+        """Whether a sample at time ``t`` keeps the stream within the model's longest block.
+
+        Parameters
+        ----------
+        t : float
+            Time stamp (s) of the next sample.
+
+        Returns
+        -------
+        bool
+        """
+        return self._t0 is None or float(t) - self._t0 <= self._longest
 
     def stats(self) -> BlockStats:
         """Return the current sufficient statistics.

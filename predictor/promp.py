@@ -52,6 +52,22 @@ def _as_2d_finite(y: ArrayLike, name: str, n_dims: int | None = None) -> NDArray
     return arr
 
 
+def _check_block_times(t: ArrayLike, n_obs: int) -> NDArray[np.float64]:
+    """Time stamps of an observed block of ``n_obs`` samples, as a float array.
+
+    Refuses a count other than one stamp per observation, an empty block, and stamps that
+    are not finite or not strictly increasing (the messages of ``IntentionModel``).
+    """
+    tt = np.asarray(t, dtype=float).ravel()
+    if tt.shape[0] != n_obs:
+        raise ValueError(f"times must have one entry per observation ({n_obs}), got {tt.shape[0]}")
+    if n_obs == 0:
+        raise ValueError("the observed block must contain at least one sample, got 0")
+    if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0):
+        raise ValueError("observation times must be finite and strictly increasing")
+    return tt
+
+
 def check_trajectories(
     trajectories: Sequence[ArrayLike],
     times: Sequence[ArrayLike] | None = None,
@@ -78,6 +94,7 @@ def check_trajectories(
     -------
     trajs : list of ndarray, each shape (n_i, D)
     times : list of ndarray, each shape (n_i,)
+        Copies, never views of the caller's arrays: a model may keep them as training data.
 
     Raises
     ------
@@ -119,8 +136,9 @@ def check_trajectories(
                 )
             if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
                 raise ValueError(f"times[{i}] must be finite and strictly increasing")
-        out_y.append(arr)
-        out_t.append(t)
+        # copies: a model that keeps its training data must not see later edits by the caller
+        out_y.append(np.array(arr, copy=True))
+        out_t.append(np.array(t, copy=True))
     return out_y, out_t
 
 
@@ -202,8 +220,9 @@ class ProMP:
         Pseudo-count ``n0 > 0`` of the Normal-inverse-Wishart prior on the weight covariance
         (centred on the diagonal of the sample covariance); see ``fit``.
     noise : float, array-like of shape (D,), or None
-        Observation noise variance per dimension (units squared). ``None`` uses the mean
-        squared residual of the per-demonstration fits, per dimension.
+        Observation noise variance per dimension (units squared), finite and > 0; one value
+        applies to every dimension. ``None`` uses the mean squared residual of the
+        per-demonstration fits, per dimension.
     min_noise : float
         Lower bound on the estimated noise variances.
     quaternion_dims : sequence of 4 ints or None
@@ -298,6 +317,22 @@ class ProMP:
             raise ValueError(f"noise variances must be finite and >= 0, got {v}")
         return v
 
+    def _fixed_noise(self, n_dims: int) -> NDArray[np.float64]:
+        """Return ``noise`` as D variances; refuse anything but finite values > 0.
+
+        One variance (a scalar or a length-1 sequence) applies to every dimension.
+        """
+        expected = f"noise must be None, one variance or {n_dims} (one per dimension)"
+        try:
+            v = np.array(self.noise, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{expected}, got {self.noise!r}") from exc
+        if v.ndim > 1 or v.size not in (1, n_dims):
+            raise ValueError(f"{expected}, got {self.noise!r} (shape {v.shape})")
+        if not np.all(np.isfinite(v) & (v > 0)):
+            raise ValueError(f"noise variances must be finite and > 0, got {self.noise!r}")
+        return np.broadcast_to(v.ravel(), (n_dims,)).copy()
+
     # ------------------------------------------------------------------ learning
     def fit(
         self,
@@ -333,7 +368,8 @@ class ProMP:
         Raises
         ------
         ValueError
-            On bad input (see :func:`check_trajectories`) or demonstrations with no variance.
+            On bad input (see :func:`check_trajectories`), a ``noise`` that is not None, one
+            or D finite variances > 0, or demonstrations with no variance.
 
         Notes
         -----
@@ -355,6 +391,8 @@ class ProMP:
                 )
         if not (np.isfinite(self.prior_strength) and self.prior_strength > 0):
             raise ValueError(f"prior_strength must be > 0, got {self.prior_strength!r}")
+        if self.noise is not None:
+            self._fixed_noise(n_dims)  # refuse a bad noise before any work
         qidx = self._quat_idx(n_dims)
         if qidx is not None:
             ref = None
@@ -370,7 +408,8 @@ class ProMP:
         if onsets is None:
             on = np.zeros(n)
         else:
-            on = np.asarray(onsets, dtype=float).ravel()
+            # a copy: onsets_ must not alias the caller's array
+            on = np.array(onsets, dtype=float).ravel()
             if on.shape != (n,):
                 raise ValueError(f"onsets must have shape ({n},), got {on.shape}")
         basis = self.basis
@@ -420,10 +459,7 @@ class ProMP:
         self.weight_mean_ = mean
         self.weight_cov_ = 0.5 * (cov + cov.T)
         self.weight_chol_ = np.linalg.cholesky(self.weight_cov_)
-        if self.noise is None:
-            est = sq_res / n_res
-        else:
-            est = np.broadcast_to(np.asarray(self.noise, dtype=float), (n_dims,)).copy()
+        est = sq_res / n_res if self.noise is None else self._fixed_noise(n_dims)
         self.noise_ = np.maximum(est, self.min_noise)
         self.durations_ = durations
         self.onsets_ = on

@@ -33,7 +33,14 @@ from .duration import (
     fit_alpha_regression,
 )
 from .marginal import _pair_log_marginal
-from .promp import NotFittedError, ProMP, _as_2d_finite, check_trajectories, phases_from_times
+from .promp import (
+    NotFittedError,
+    ProMP,
+    _as_2d_finite,
+    _check_block_times,
+    check_trajectories,
+    phases_from_times,
+)
 
 __all__ = [
     "BlockStats",
@@ -47,7 +54,7 @@ __all__ = [
 _LEARNED = (
     "tasks_", "components_", "component_task_", "component_log_weight_", "promps_",
     "duration_priors_", "train_", "end_dwell_ratio_", "n_dims_", "grid_", "_chol_cache",
-    "_longest",
+    "_longest", "start_mean_", "start_cov_",
 )  # fmt: skip
 
 
@@ -58,6 +65,16 @@ def _positive_finite(value: object) -> bool:
     except (TypeError, ValueError):
         return False
     return bool(np.isfinite(v) and v > 0)
+
+
+def _dim_tuple(value: object, name: str) -> tuple[int, ...]:
+    """``value`` as a tuple of dimension indices (integers), or a ValueError naming ``name``."""
+    arr = np.asarray(value)
+    if arr.ndim != 1 or not (
+        arr.size == 0 or np.issubdtype(arr.dtype, np.integer) or np.all(arr == np.round(arr))
+    ):
+        raise ValueError(f"{name} must be a sequence of dimension indices, got {value!r}")
+    return tuple(int(d) for d in arr)
 
 
 def _check_n_points(n_points: object) -> None:
@@ -335,6 +352,9 @@ class IntentionModel:
         The duration prior of each unit.
     grid_ : ndarray, shape (n_durations,)
     n_dims_ : int
+    start_mean_, start_cov_ : dict of str to ndarray, shapes (D,) and (D, D)
+        Mean and covariance of the first samples of each unit's demonstrations: with
+        ``relative_to_start``, the start point of an onset dim that is not observed.
 
     Examples
     --------
@@ -458,6 +478,15 @@ class IntentionModel:
         if times is not None and (not isinstance(times, Mapping) or not set(demos) <= set(times)):
             got = f"tasks {sorted(times)}" if isinstance(times, Mapping) else type(times).__name__
             raise ValueError(f"times must map every task of demos ({sorted(demos)}), got {got}")
+        if not (isinstance(self.n_durations, int | np.integer) and self.n_durations >= 2):
+            raise ValueError(f"n_durations must be an integer >= 2, got {self.n_durations!r}")
+        if self.onset_offsets is not None:
+            off = np.asarray(self.onset_offsets, dtype=float)
+            if off.ndim != 1 or not np.all(np.isfinite(off)):
+                raise ValueError(
+                    "onset_offsets must be None or a sequence of finite offsets (s), "
+                    f"got {self.onset_offsets!r}"
+                )
         if not (isinstance(self.n_components, int | np.integer) and self.n_components >= 1):
             raise ValueError(f"n_components must be an integer >= 1, got {self.n_components!r}")
         if not (
@@ -483,6 +512,8 @@ class IntentionModel:
         self.promps_: dict[str, ProMP] = {}
         self.duration_priors_: dict[str, LogNormalPrior] = {}
         self.train_: dict[str, tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]] = {}
+        self.start_mean_: dict[str, NDArray[np.float64]] = {}
+        self.start_cov_: dict[str, NDArray[np.float64]] = {}
         self.end_dwell_ratio_: dict[str, float] = {}
         n_dims = None
         all_durations = []
@@ -515,6 +546,7 @@ class IntentionModel:
                 all_durations.append(pm.durations_)
         self.n_dims_ = int(n_dims)
         self._check_noise()
+        self._check_dim_params()
         self.components_ = tuple(units)
         self._set_task_end_dwell_ratios()
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
@@ -563,6 +595,9 @@ class IntentionModel:
         """Fit the ProMP and duration prior of one task (or one component of a task)."""
         n_dims = ys[0].shape[1]
         od = self._onset_dims(n_dims)
+        starts = np.stack([y[0] for y in ys])  # (N, D)
+        self.start_mean_[name] = starts.mean(axis=0)
+        self.start_cov_[name] = np.atleast_2d(np.cov(starts, rowvar=False))
         if self.relative_to_start:
             ys = [self._shift(y, od, y[0, od]) for y in ys]
         onsets = np.zeros(len(ys))
@@ -655,6 +690,40 @@ class IntentionModel:
                 "this IntentionModel is not fitted yet; call fit(demos, ...) first"
             )
 
+    def _check_dim_params(self) -> None:
+        """Refuse ``onset_dims``, ``recognition_dims`` or ``duration_dims`` the data cannot have.
+
+        The default ``onset_dims`` (0, 1, 2) keeps the dims the data has (the positions of a
+        model with fewer dims); dims given otherwise must all exist.
+        """
+        n = self.n_dims_
+        for name in ("onset_dims", "recognition_dims", "duration_dims"):
+            value = getattr(self, name)
+            if value is None:
+                if name == "onset_dims":
+                    raise ValueError("onset_dims must be a sequence of dimension indices, got None")
+                continue
+            dims = _dim_tuple(value, name)
+            if name == "onset_dims" and dims == (0, 1, 2):
+                continue
+            if not dims or any(d < 0 or d >= n for d in dims) or len(set(dims)) != len(dims):
+                raise ValueError(
+                    f"{name} must be distinct dimension indices in [0, {n}) (the demonstrations "
+                    f"have {n} dims), got {list(dims)}"
+                )
+
+    def _rec_dur_dims(self, obs_dims: list[int]) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """Dims of the task likelihood and of the duration posterior, as tuples of ints.
+
+        ``recognition_dims`` None means the observed dims, ``duration_dims`` None the
+        recognition dims: the two are compared by value, however they were written.
+        """
+        rec = tuple(obs_dims)
+        if self.recognition_dims is not None:
+            rec = _dim_tuple(self.recognition_dims, "recognition_dims")
+        dur = rec if self.duration_dims is None else _dim_tuple(self.duration_dims, "duration_dims")
+        return rec, dur
+
     def _check_noise(self) -> None:
         """Refuse a ``noise`` that is not None, one variance or one per dimension (> 0)."""
         if self.noise is None:
@@ -696,15 +765,7 @@ class IntentionModel:
                 f"observed dims must be distinct indices in [0, {self.n_dims_}), got {obs_dims}"
             )
         yy = _as_2d_finite(y, "observations", len(obs_dims))
-        tt = np.asarray(t, dtype=float).ravel()
-        if tt.shape[0] != yy.shape[0]:
-            raise ValueError(
-                f"times must have one entry per observation ({yy.shape[0]}), got {tt.shape[0]}"
-            )
-        if yy.shape[0] == 0:
-            raise ValueError("the observed block must contain at least one sample, got 0")
-        if not np.all(np.isfinite(tt)) or np.any(np.diff(tt) <= 0):
-            raise ValueError("observation times must be finite and strictly increasing")
+        tt = _check_block_times(t, yy.shape[0])
         longest = self.longest_block()
         if tt[-1] - tt[0] > longest:
             raise ValueError(
@@ -981,14 +1042,14 @@ class IntentionModel:
             return ok & lazy[4]
         return ok if computed is None else ok & computed
 
-    def _adaptive(self, method: str) -> bool:
+    def _adaptive(self, method: str, obs_dims: list[int]) -> bool:
         """Whether the coarse-to-fine grid evaluation applies (see ``grid_search``)."""
         if self.grid_search not in ("exhaustive", "adaptive"):
             raise ValueError(
                 f"grid_search must be 'exhaustive' or 'adaptive', got {self.grid_search!r}"
             )
-        same = self.duration_dims is None or self.duration_dims == self.recognition_dims
-        return self.grid_search == "adaptive" and method == "bayes" and same
+        rec, dur = self._rec_dur_dims(obs_dims)
+        return self.grid_search == "adaptive" and method == "bayes" and rec == dur
 
     def _log_weights(self, task: str, st: BlockStats) -> tuple[NDArray[np.float64], float, float]:
         """Log prior weights of the grid, the onset used and the onset log-likelihood."""
@@ -1030,9 +1091,8 @@ class IntentionModel:
         self, task: str, method: str, obs_dims: list[int], st: BlockStats
     ) -> tuple[DurationEstimate, float]:
         grid = self.grid_
-        rec_dims = self.recognition_dims
-        dur_dims = self.duration_dims if self.duration_dims is not None else rec_dims
-        adaptive = self._adaptive(method)
+        rec_dims, dur_dims = self._rec_dur_dims(obs_dims)
+        adaptive = self._adaptive(method, obs_dims)
         ll_rec = self._task_loglik(task, st, obs_dims, rec_dims, adaptive=adaptive)
         ll_dur = ll_rec if dur_dims == rec_dims else self._task_loglik(task, st, obs_dims, dur_dims)
         logw, on, onset_ll = self._log_weights(task, st)
@@ -1059,7 +1119,7 @@ class IntentionModel:
             dur = float(grid[int(np.argmax(crit))])
         elif method == "distance":
             # sum_t ||y_t - Phi_t mu||^2 from the sufficient statistics
-            dims = obs_dims if dur_dims is None else list(dur_dims)
+            dims = list(dur_dims)
             pm = self.promps_[task]
             wm = pm.weight_mean_.reshape(pm.n_dims_, -1)
             err = np.zeros(grid.size)
@@ -1140,7 +1200,9 @@ class IntentionModel:
 
     def _recognise_block(self, tt, yy, obs_dims, onset, n_obs, method) -> Recognition:
         offsets = self.onset_offsets
-        lazy = self._adaptive(check_method(self.duration_method if method is None else method))
+        lazy = self._adaptive(
+            check_method(self.duration_method if method is None else method), obs_dims
+        )
         if onset is None or not offsets:
             skip = self._skips_ruled_out(method)
             return self.recognise_from_stats(
@@ -1282,18 +1344,51 @@ class IntentionModel:
         cov = post.cov_trajectory(z)
         return times, mean[:-1], cov[:-1], t_end, mean[-1], cov[-1]
 
-    def _unshift(self, mean, goal, y, obs_dims):
-        """Add the start point back to the relative dimensions of a prediction."""
+    def _check_predictable(self, obs_dims: list[int]) -> None:
+        """Refuse to predict relative dims whose start point the model cannot supply.
+
+        With ``relative_to_start`` the onset dims are modelled as displacements from the
+        movement's first sample; an unobserved one takes the training start points' mean and
+        covariance (``start_mean_``, ``start_cov_``), which a model loaded from a file written
+        before they were learned does not have.
+        """
+        if not self.relative_to_start or "start_mean_" in self.__dict__:
+            return
+        missing = [d for d in self._onset_dims(self.n_dims_) if d not in obs_dims]
+        if missing:
+            raise ValueError(
+                f"dims {missing} are modelled relative to the movement's first sample "
+                "(relative_to_start=True) and this model has no training start points to "
+                f"predict them from; observe them (observed dims {obs_dims}) or refit"
+            )
+
+    def _unshift(self, unit, mean, cov, goal, goal_cov, y, obs_dims):
+        """Add the start point back to the relative dimensions of a prediction.
+
+        An observed onset dim gets the movement's first sample; an unobserved one the mean
+        start point of the unit's training demonstrations, and the start points' covariance
+        is added to its block of the covariances (start and displacement taken independent).
+        Returns new arrays.
+        """
         if not self.relative_to_start:
-            return mean, goal
+            return mean, cov, goal, goal_cov
         y0 = np.asarray(y, dtype=float)
         y0 = (y0[:, None] if y0.ndim == 1 else y0)[0]
-        mean, goal = mean.copy(), goal.copy()
-        for d in self._onset_dims(self.n_dims_):
+        mean, cov, goal, goal_cov = mean.copy(), cov.copy(), goal.copy(), goal_cov.copy()
+        od = self._onset_dims(self.n_dims_)
+        for d in od:
             if d in obs_dims:
                 mean[:, d] += y0[obs_dims.index(d)]
                 goal[d] += y0[obs_dims.index(d)]
-        return mean, goal
+        un = [d for d in od if d not in obs_dims]
+        if un:
+            s_mean = self.start_mean_[unit][un]
+            s_cov = self.start_cov_[unit][np.ix_(un, un)]
+            mean[:, un] += s_mean
+            goal[un] += s_mean
+            cov[np.ix_(np.arange(cov.shape[0]), un, un)] += s_cov
+            goal_cov[np.ix_(un, un)] += s_cov
+        return mean, cov, goal, goal_cov
 
     def predict(
         self,
@@ -1313,7 +1408,9 @@ class IntentionModel:
         y : array-like, shape (n, len(dims))
             Observed samples.
         dims : sequence of int, optional
-            Observed dimensions (default all); the others are predicted.
+            Observed dimensions (default all); the others are predicted. With
+            ``relative_to_start`` the onset dims must be among them (their start point is
+            what turns the predicted displacement into a position).
         method : str, optional
             Duration estimator (default ``duration_method``).
         task : str, optional
@@ -1339,18 +1436,20 @@ class IntentionModel:
         """Recognition, then the prediction for ``task`` (a callable picks it from the result)."""
         _check_n_points(n_points)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
+        self._check_predictable(obs_dims)
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         if callable(task):
             task = task(rec)
         task = rec.map_task if task is None else task
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
+        unit = rec.component(task)
         times, mean, cov, t_end, gm, gc = self._predict_task(
-            rec.component(task), tt, yy, obs_dims, rec.durations[task], n_points
+            unit, tt, yy, obs_dims, rec.durations[task], n_points
         )
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
         times = times + t0
-        mean, gm = self._unshift(mean, gm, y, obs_dims)
+        mean, cov, gm, gc = self._unshift(unit, mean, cov, gm, gc, y, obs_dims)
         return rec, Prediction(
             task, times, mean, cov, t_end + t0, rec.durations[task].onset + t0, gm, gc, rec
         )
@@ -1390,15 +1489,18 @@ class IntentionModel:
         """
         _check_n_points(n_points)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
+        self._check_predictable(obs_dims)
         rec = self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
         t0 = float(np.asarray(t, dtype=float).ravel()[0])
-        parts = [
-            self._predict_task(rec.component(k), tt, yy, obs_dims, rec.durations[k], n_points)
-            for k in self.tasks_
-        ]
+        parts = []  # per task: times, mean, cov, end time, goal mean, goal cov
+        for k in self.tasks_:
+            unit = rec.component(k)
+            times, mean, cov, t_end, gm, gc = self._predict_task(
+                unit, tt, yy, obs_dims, rec.durations[k], n_points
+            )
+            mean, cov, gm, gc = self._unshift(unit, mean, cov, gm, gc, y, obs_dims)
+            parts.append((times + t0, mean, cov, t_end, gm, gc))
         w = rec.posterior
-        parts = [(p[0] + t0, *self._unshift(p[1], p[4], y, obs_dims), *p[2:4], p[5]) for p in parts]
-        parts = [(p[0], p[1], p[3], p[4], p[2], p[5]) for p in parts]
         mean, cov = mixture_moments(w, [p[1] for p in parts], [p[2] for p in parts])
         times = w @ np.stack([p[0] for p in parts])
         gm, gc = mixture_moments(w, [p[4] for p in parts], [p[5] for p in parts])

@@ -11,7 +11,7 @@ the choice.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,6 +20,10 @@ from .promp import NotFittedError
 from .recognition import IntentionModel, Prediction, Recognition
 
 __all__ = ["SelectedModel", "cross_validate", "inner_posteriors", "resample_span"]
+
+# Fewest demonstrations per task for which the inner cross-validation has a held-out test
+# (with ``n_folds >= 2``): some fold then keeps at least 2 of every task for training.
+_MIN_INNER_DEMOS = 3
 
 
 def observed_counts(
@@ -61,6 +65,94 @@ def resample_span(t: np.ndarray, y: np.ndarray, n: int = 50) -> np.ndarray:
     return np.stack([np.interp(u, s, y[:, d]) for d in range(y.shape[1])], axis=1)
 
 
+def _held_out_blocks(
+    candidates: Sequence[dict],
+    demos: Mapping[str, Sequence[np.ndarray]],
+    times: Mapping[str, Sequence[np.ndarray]],
+    n_folds: int,
+    fractions: Sequence[float],
+    windows: Sequence[float],
+    rng: np.random.Generator | None,
+    counts: dict[str, int],
+) -> Iterator[tuple[list[IntentionModel], int, str, np.ndarray, np.ndarray, int]]:
+    """Yield the held-out tests of the inner K-fold cross-validation, fold after fold.
+
+    Demonstrations are assigned to folds per task, round robin after a shuffle by ``rng``
+    (default seeded with 0). A fold whose training set keeps fewer than two demonstrations
+    of some task is skipped. Every candidate is fitted on the other folds, and each held-out
+    demonstration is observed for the counts of :func:`observed_counts`; a block that lasts
+    longer than a fitted candidate accepts (``IntentionModel.longest_block``) is left out.
+
+    Yields
+    ------
+    models : list of IntentionModel
+        The candidates fitted on the fold's training demonstrations.
+    task_index, task : int, str
+        The true task of the held-out demonstration (its index in ``demos``).
+    t, y : ndarray
+        The held-out demonstration's time stamps and samples.
+    n_obs : int
+        Number of its first samples observed.
+
+    ``counts["tests"]`` and ``counts["skipped"]`` (blocks left out for their length) are
+    incremented as the tests are yielded.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    tasks = list(demos)
+    folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
+    for f in range(n_folds):
+        train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in tasks}
+        ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in tasks}
+        if any(len(v) < 2 for v in train.values()):
+            continue
+        models = [IntentionModel(**dict(c)).fit(train, ttrain) for c in candidates]
+        longest = min(m.longest_block() for m in models)
+        for ki, k in enumerate(tasks):
+            for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
+                if g != f:
+                    continue
+                for n_obs in observed_counts(t, fractions, windows):
+                    if t[n_obs - 1] - t[0] > longest:
+                        counts["skipped"] += 1
+                        continue
+                    counts["tests"] += 1
+                    yield models, ki, k, t, y, n_obs
+
+
+def _no_test_error(
+    demos: Mapping[str, Sequence[np.ndarray]], n_folds: int, n_skipped: int | None = None
+) -> ValueError:
+    """Build the error raised when the inner cross-validation produced no held-out test.
+
+    Parameters
+    ----------
+    demos : mapping of str to sequence of ndarray
+        The demonstrations per task given to the cross-validation.
+    n_folds : int
+        Its number of folds.
+    n_skipped : int, optional
+        Held-out blocks left out because they lasted longer than a fold's model accepts.
+
+    Returns
+    -------
+    ValueError
+    """
+    counts = {k: len(v) for k, v in demos.items()}
+    if n_folds < 2 or min(counts.values(), default=0) < _MIN_INNER_DEMOS:
+        return ValueError(
+            f"inner cross-validation produced no test: need at least {_MIN_INNER_DEMOS} "
+            "demonstrations per task (each inner fold trains on 2 or more per task) and "
+            f"n_folds >= 2, got {counts} demonstrations per task and n_folds={n_folds}"
+        )
+    skipped = "" if n_skipped is None else f"{n_skipped} of them "
+    return ValueError(
+        "inner cross-validation produced no test: expected held-out blocks that leave at least "
+        "2 samples to predict (fractions, windows) and last no longer than the fold's "
+        f"longest_block(), got none ({skipped}left out for their length) with {counts} "
+        f"demonstrations per task and n_folds={n_folds}"
+    )
+
+
 def cross_validate(
     params: dict,
     demos: Mapping[str, Sequence[np.ndarray]],
@@ -91,6 +183,9 @@ def cross_validate(
         Also predict the remainder and score its RMSE (NaN otherwise; recognition only is
         about twice as fast).
 
+    Blocks that last longer than the fold's model accepts (``IntentionModel.longest_block``)
+    are left out, as in :func:`inner_posteriors`.
+
     Returns
     -------
     recognition : float
@@ -100,31 +195,30 @@ def cross_validate(
     log_score : float
         Mean log posterior probability of the true task (floored at log 1e-3): a proper
         scoring rule, much less noisy than the 0/1 recognition rate.
+
+    Raises
+    ------
+    ValueError
+        If no held-out test is left (e.g. fewer than 3 demonstrations of a task).
     """
-    rng = np.random.default_rng(0) if rng is None else rng
-    folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
     hits, errs, logp = [], [], []
-    for f in range(n_folds):
-        train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in demos}
-        ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in demos}
-        if any(len(v) < 2 for v in train.values()):
-            continue
-        model = IntentionModel(**params).fit(train, ttrain)
-        for k in demos:
-            for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
-                if g != f:
-                    continue
-                for n_obs in observed_counts(t, fractions, windows):
-                    if with_rmse:
-                        pred = model.predict(t[:n_obs], y[:n_obs])
-                        rec = pred.recognition
-                        truth = resample_span(t[n_obs - 1 :], y[n_obs - 1 :, :3])
-                        guess = resample_span(pred.times, pred.mean[:, :3])
-                        errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
-                    else:
-                        rec = model.recognise(t[:n_obs], y[:n_obs])
-                    hits.append(rec.map_task == k)
-                    logp.append(np.log(max(rec.posterior[rec.tasks.index(k)], 1e-3)))
+    counts = {"tests": 0, "skipped": 0}
+    for models, _, k, t, y, n_obs in _held_out_blocks(
+        [params], demos, times, n_folds, fractions, windows, rng, counts
+    ):
+        model = models[0]
+        if with_rmse:
+            pred = model.predict(t[:n_obs], y[:n_obs])
+            rec = pred.recognition
+            truth = resample_span(t[n_obs - 1 :], y[n_obs - 1 :, :3])
+            guess = resample_span(pred.times, pred.mean[:, :3])
+            errs.append(np.sqrt(np.mean(np.sum((guess - truth) ** 2, axis=1))))
+        else:
+            rec = model.recognise(t[:n_obs], y[:n_obs])
+        hits.append(rec.map_task == k)
+        logp.append(np.log(max(rec.posterior[rec.tasks.index(k)], 1e-3)))
+    if not hits:
+        raise _no_test_error(demos, n_folds, counts["skipped"])
     rmse = float(np.mean(errs)) if errs else float("nan")
     return float(np.mean(hits)), rmse, float(np.mean(logp))
 
@@ -162,31 +256,19 @@ def inner_posteriors(
     Returns
     -------
     posteriors : ndarray, shape (n_tests, n_candidates, K)
-        Task posteriors (or log evidences) of each candidate for each held-out test.
+        Task posteriors (or log evidences) of each candidate for each held-out test; empty
+        (``n_tests == 0``) when the cross-validation produced no test.
     truth : ndarray, shape (n_tests,)
         Index of the true task of each test.
     """
-    rng = np.random.default_rng(0) if rng is None else rng
-    tasks = list(demos)
-    folds = {k: rng.permutation(len(v)) % n_folds for k, v in demos.items()}
     posts, truth = [], []
-    for f in range(n_folds):
-        train = {k: [y for y, g in zip(demos[k], folds[k], strict=True) if g != f] for k in tasks}
-        ttrain = {k: [t for t, g in zip(times[k], folds[k], strict=True) if g != f] for k in tasks}
-        if any(len(v) < 2 for v in train.values()):
-            continue
-        models = [IntentionModel(**dict(c)).fit(train, ttrain) for c in candidates]
-        longest = min(m.longest_block() for m in models)
-        for ki, k in enumerate(tasks):
-            for y, t, g in zip(demos[k], times[k], folds[k], strict=True):
-                if g != f:
-                    continue
-                for n_obs in observed_counts(t, fractions, windows):
-                    if t[n_obs - 1] - t[0] > longest:
-                        continue
-                    recs = [m.recognise(t[:n_obs], y[:n_obs]) for m in models]
-                    posts.append([r.log_evidence if log_evidence else r.posterior for r in recs])
-                    truth.append(ki)
+    counts = {"tests": 0, "skipped": 0}
+    for models, ki, _, t, y, n_obs in _held_out_blocks(
+        candidates, demos, times, n_folds, fractions, windows, rng, counts
+    ):
+        recs = [m.recognise(t[:n_obs], y[:n_obs]) for m in models]
+        posts.append([r.log_evidence if log_evidence else r.posterior for r in recs])
+        truth.append(ki)
     return np.asarray(posts), np.asarray(truth, dtype=int)
 
 
@@ -245,6 +327,12 @@ class SelectedModel:
         Returns
         -------
         self : SelectedModel
+
+        Raises
+        ------
+        ValueError
+            If the inner cross-validation produces no held-out test (e.g. fewer than 3
+            demonstrations of a task).
         """
         if len(self.candidates) == 0:
             raise ValueError("candidates must hold at least one configuration, got none")

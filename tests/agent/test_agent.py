@@ -200,6 +200,25 @@ def test_stall_when_undecided(heights_model):
     assert not np.any(np.array(res.actions))
 
 
+def test_a_guidance_longer_than_every_demonstration_stalls(heights_model):
+    """No training duration explains the block: the agent stalls instead of raising."""
+    lay = ObsLayout()
+    longest = heights_model.longest_block()
+    n_guided = int(np.ceil(longest / 0.01)) + 20
+    for undecided in ("commit", "stall"):
+        agent = ProMPAgent(heights_model, undecided=undecided)
+        agent.reset()
+        obs = np.zeros(lay.size)
+        for k in range(n_guided + 5):
+            obs[lay.time] = 0.01 * k
+            obs[lay.palm_pos] = [-0.26, -0.10 + 1e-3 * k, 0.05]
+            obs[lay.contact] = 1.0 if k < n_guided else 0.0
+            action = agent.act(obs)
+            assert not np.any(action)
+        assert agent.stalled and agent.chosen_task is None
+        assert agent.predictor.stats().t_last <= longest
+
+
 def test_a_softening_temperature_makes_the_agent_stall(heights_model):
     env = gym.make(HEIGHTS)
     opts = {"target": 2, "release_fraction": 0.6}

@@ -133,6 +133,7 @@ def test_round_trip_with_components_and_version_1(tmp_path, data):
     meta["params"].pop("n_components")
     meta["params"].pop("min_component_demos")
     meta["version"] = 1
+    raw = {k: v for k, v in raw.items() if not k.endswith(("/start_mean", "/start_cov"))}
     np.savez(tmp_path / "v1.npz", meta=np.array(json.dumps(meta)), **raw)
     old = load_model(tmp_path / "v1.npz")
     assert old.components_ == one.tasks_

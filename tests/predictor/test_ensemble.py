@@ -62,3 +62,18 @@ def test_pooled_mixture_prediction():
     w = mix.recognition.posterior
     np.testing.assert_allclose(mix.mean, np.einsum("k,ktd->td", w, [p.mean for p in per_task]))
     np.testing.assert_allclose(w, pool.recognise(t[:30], y[:30]).posterior)
+
+
+def test_cv_weights_without_inner_test_raise_a_clear_error():
+    """B10: with 2 demonstrations per task no inner fold can be scored."""
+    demos, times = dataset(np.random.default_rng(3), n=2)
+    pool = PooledModel([A, B], weights="cv", n_folds=3)
+    with pytest.raises(
+        ValueError,
+        match=r"inner cross-validation produced no test: need at least 3 demonstrations per "
+        r"task.*got \{'a': 2, 'b': 2, 'c': 2\}",
+    ):
+        pool.fit(demos, times)
+    assert not [k for k in vars(pool) if k.endswith("_")]  # nothing half fitted
+    # fixed weights need no inner test
+    assert PooledModel([A, B]).fit(demos, times).pool_weights_.tolist() == [0.5, 0.5]

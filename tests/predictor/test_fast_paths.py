@@ -105,7 +105,7 @@ def test_adaptive_grid_is_opt_in():
     model = IntentionModel()
     model.grid_search = "coarse"
     with pytest.raises(ValueError, match="grid_search"):
-        model._adaptive("bayes")
+        model._adaptive("bayes", [0, 1, 2])
 
 
 @pytest.mark.seed_data

@@ -197,3 +197,74 @@ def test_seed_data_counts_match_its_readme(seed_data):
     assert 0.005 < 1 - valid.mean() < 0.05  # about 1.6 % placeholders
     start = np.mean([r.position[0] for v in heights.values() for r in v], axis=0)
     np.testing.assert_allclose(start, [-0.264, -0.096, 0.051], atol=2e-3)
+
+
+def test_dataset_refuses_an_empty_task_folder(tmp_path):
+    """B11: a task folder without recordings raises, with or without ``tasks=``."""
+    _write_record(tmp_path / "up" / "record0.txt")
+    (tmp_path / "down" / "notes").mkdir(parents=True)
+    (tmp_path / "down" / "notes" / "readme.txt").write_text("no recording here")
+    for kwargs in ({}, {"tasks": ["up", "down"]}):
+        with pytest.raises(RecordingFormatError, match=r"found none in \['down'\]"):
+            load_dataset(tmp_path, **kwargs)
+    assert list(load_dataset(tmp_path, tasks=["up"])) == ["up"]  # only the requested ones
+
+
+def test_dataset_ignores_hidden_folders_without_recordings(tmp_path):
+    _write_record(tmp_path / "up" / "record0.txt")
+    (tmp_path / ".ipynb_checkpoints").mkdir()
+    (tmp_path / "__pycache__").mkdir()
+    (tmp_path / "index.csv").write_text("task,file\n")  # files beside the tasks are ignored
+    assert list(load_dataset(tmp_path)) == ["up"]
+
+
+def _yarp_state(n, x0=-0.3):
+    return np.column_stack(
+        [
+            np.linspace(x0, x0 + 0.1, n),
+            np.full(n, -0.1),
+            np.full(n, 0.1),
+            np.tile([0, 0.6, -0.8, 2.8], (n, 1)),
+        ]
+    )
+
+
+def _yarp_wrench(n, fx):
+    return np.column_stack([np.full(n, fx), np.zeros((n, 5)), np.full(n, abs(fx)), np.zeros(n)])
+
+
+def test_yarp_flat_sessions_each_get_their_own_wrench(tmp_path):
+    """B12: ``task/s{1,2}/{state:o, cartesianEndEffectorWrench:o}``: no session borrows another's
+    wrench, even when the recordings have the same time stamps."""
+    stamps = 1_500_000_000.0 + 0.01 * np.arange(20)
+    for s, fx in (("s1", 1.0), ("s2", 2.0)):
+        _write_yarp(tmp_path / "task" / s / "state:o", stamps, _yarp_state(20))
+        _write_yarp(
+            tmp_path / "task" / s / "cartesianEndEffectorWrench:o", stamps, _yarp_wrench(20, fx)
+        )
+    # a third session without a wrench log gets none (not a neighbour's)
+    _write_yarp(tmp_path / "task" / "s3" / "state:o", stamps, _yarp_state(20))
+    recs = load_recordings(tmp_path / "task")
+    assert [r.source.split("/")[-2] for r in recs] == ["s1", "s2", "s3"]
+    np.testing.assert_array_equal(recs[0].wrench[:, 0], 1.0)
+    np.testing.assert_array_equal(recs[1].wrench[:, 0], 2.0)
+    assert recs[0].wrench_valid.all() and recs[1].wrench_valid.all()
+    assert not recs[2].wrench_valid.any()
+
+
+def test_yarp_several_wrench_candidates_are_told_apart_by_time(tmp_path):
+    t0 = 1_500_000_000.0
+    session = tmp_path / "task" / "s"
+    stamps = t0 + 0.01 * np.arange(20)
+    _write_yarp(session / "state" / "state:o", stamps, _yarp_state(20))
+    # two wrench port groups: one recorded at another time, one overlapping the state log
+    _write_yarp(
+        session / "old" / "cartesianEndEffectorWrench:o", stamps + 100.0, _yarp_wrench(20, 5.0)
+    )
+    _write_yarp(session / "new" / "cartesianEndEffectorWrench:o", stamps, _yarp_wrench(20, 3.0))
+    (rec,) = load_recordings(tmp_path / "task")
+    np.testing.assert_array_equal(rec.wrench[:, 0], 3.0)
+    # both overlapping: ambiguous, refused
+    _write_yarp(session / "again" / "cartesianEndEffectorWrench:o", stamps, _yarp_wrench(20, 4.0))
+    with pytest.raises(RecordingFormatError, match="expected one wrench log overlapping .* got 2"):
+        load_recordings(tmp_path / "task")

@@ -206,3 +206,60 @@ def test_bad_model_settings_and_query_dims():
         m.condition(z[:4], y)
     with pytest.raises(ValueError, match="at least one sample, got 0"):
         m.condition(z[:0], y[:0])
+
+
+@pytest.mark.parametrize(
+    ("noise", "match"),
+    [
+        (np.nan, r"noise variances must be finite and > 0, got nan"),
+        (np.inf, r"noise variances must be finite and > 0, got inf"),
+        (0.0, r"noise variances must be finite and > 0, got 0.0"),
+        (-1.0, r"noise variances must be finite and > 0, got -1.0"),
+        ([1e-3, np.nan, 1e-3], r"noise variances must be finite and > 0"),
+        ([1e-3, 1e-3], r"noise must be None, one variance or 3 \(one per dimension\), got"),
+        ([[1e-3] * 3], r"noise must be None, one variance or 3 .*shape \(1, 3\)"),
+        ("loud", r"noise must be None, one variance or 3 \(one per dimension\), got 'loud'"),
+    ],
+)
+def test_fit_refuses_a_bad_noise_hyperparameter(noise, match):
+    """B8: NaN, inf, <= 0 or a wrong length fail at fit, naming what was expected."""
+    demos, times = make_demos(np.random.default_rng(4), n=4)
+    model = ProMP(n_basis=4, noise=noise)
+    with pytest.raises(ValueError, match=match):
+        model.fit(demos, times)
+    assert not hasattr(model, "weight_mean_")  # nothing half fitted
+
+
+def test_fit_accepts_none_one_or_d_noise_variances():
+    demos, times = make_demos(np.random.default_rng(4), n=4)
+    estimated = ProMP(n_basis=4).fit(demos, times).noise_  # None: from the residuals
+    assert estimated.shape == (3,) and np.all(estimated > 0)
+    np.testing.assert_array_equal(ProMP(n_basis=4, noise=2e-3).fit(demos, times).noise_, 2e-3)
+    np.testing.assert_array_equal(ProMP(n_basis=4, noise=[2e-3]).fit(demos, times).noise_, 2e-3)
+    per_dim = ProMP(n_basis=4, noise=np.array([1e-3, 2e-3, 3e-3])).fit(demos, times)
+    np.testing.assert_array_equal(per_dim.noise_, [1e-3, 2e-3, 3e-3])
+
+
+def test_learned_state_does_not_alias_the_callers_arrays():
+    """D5: editing the demonstrations, times or onsets after fit changes nothing learned."""
+    from predictor.promp import check_trajectories
+
+    demos, times = make_demos(np.random.default_rng(5), n=4)
+    onsets = np.full(4, 0.05)
+    model = ProMP(n_basis=4).fit(demos, times, onsets=onsets)
+    learned = {k: np.copy(v) for k, v in vars(model).items() if isinstance(v, np.ndarray)}
+    ys, ts = check_trajectories(demos, times)
+    for a in [*demos, *times, onsets]:
+        a[...] = 0.0
+    for k, v in learned.items():
+        np.testing.assert_array_equal(getattr(model, k), v)
+    # the validated copies that models keep as training data (IntentionModel.train_)
+    assert all(np.any(y != 0) for y in ys) and all(np.any(t != 0) for t in ts)
+    from predictor.recognition import IntentionModel
+
+    demos, times = make_demos(np.random.default_rng(5), n=4)
+    model = IntentionModel(n_basis=4, noise=1e-4, relative_to_start=False, onset_threshold=None)
+    model.fit({"a": demos[:2], "b": demos[2:]}, {"a": times[:2], "b": times[2:]})
+    kept = [np.copy(y) for y in model.train_["a"][0]]
+    demos[0][...] = 0.0
+    np.testing.assert_array_equal(model.train_["a"][0][0], kept[0])

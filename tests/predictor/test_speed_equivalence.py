@@ -25,10 +25,15 @@ def _reference(model, task, t, y, dims, n_points=50):
     dwell = model.end_dwell_ratio_.get(task, 0.0) * dur if model.arrival_threshold else 0.0
     t_end = max(est.onset + dur + dwell, tt[-1])
     z = np.minimum(phases_from_times(np.linspace(tt[-1], t_end, n_points), dur, est.onset), 1.0)
-    mean, goal = model._unshift(
-        post.mean_trajectory(z), post.mean_trajectory([1.0])[0], y, obs_dims
+    return model._unshift(
+        task,
+        post.mean_trajectory(z),
+        post.cov_trajectory(z),
+        post.mean_trajectory([1.0])[0],
+        post.cov_trajectory([1.0])[0],
+        y,
+        obs_dims,
     )
-    return mean, post.cov_trajectory(z), goal, post.cov_trajectory([1.0])[0]
 
 
 @pytest.mark.parametrize(

@@ -26,19 +26,16 @@ ENV_IDS_V2: tuple[tuple[str, str, int], ...] = tuple(
     (env_id.replace("-v0", "-v2"), task, steps) for env_id, task, steps in ENV_IDS
 )
 
-#: Registered v3 ids (human calibration v3: v2 kept within the recorded ranges), for the tasks
-#: with recorded people (no sorting person was recorded, so Sorting-v2 stays the latest):
-#: (id, task, max_episode_steps).
+#: Registered v3 ids (``human_calibration="v3"``), same tasks and limits: for heights and FLT
+#: the v2 person kept within the recorded ranges; for sorting (no sorting person was recorded,
+#: so its person is v2's) the orientation reference projected back onto its 0.5 rad band
+#: instead of locked outside it (the env's Version History): (id, task, max_episode_steps).
 ENV_IDS_V3: tuple[tuple[str, str, int], ...] = tuple(
-    (env_id.replace("-v0", "-v3"), task, steps)
-    for env_id, task, steps in ENV_IDS
-    if task != "sorting"
+    (env_id.replace("-v0", "-v3"), task, steps) for env_id, task, steps in ENV_IDS
 )
 
 #: The latest id of each task (what the short names ``heights``, ``FLT``, ``sorting`` mean).
-LATEST_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS_V3 + tuple(
-    entry for entry in ENV_IDS_V2 if entry[1] == "sorting"
-)
+LATEST_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS_V3
 
 #: Every registered id, v0, v1, v2 then v3.
 ALL_ENV_IDS: tuple[tuple[str, str, int], ...] = ENV_IDS + ENV_IDS_V1 + ENV_IDS_V2 + ENV_IDS_V3

@@ -37,6 +37,18 @@ from icub_collab_env.records import DWELL_THRESHOLD, RECORD_TAIL_S
 from icub_collab_env.robot import quat_error
 
 
+def _check_non_negative(name: str, value: object) -> float:
+    """``value`` as a float, refusing non-numbers, NaN, inf and negative values by name."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(
+            f"{name} must be a finite number >= 0, got {type(value).__name__} {value!r}"
+        )
+    v = float(value)
+    if not (np.isfinite(v) and v >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+    return v
+
+
 @dataclass(frozen=True)
 class PersonStyle:
     """Timing of one kind of person, calibrated on the recorded demonstrations.
@@ -426,6 +438,15 @@ class ScriptedHuman:
         Calibration v1: factor on the per-target stopping-point std of :class:`TargetHuman`.
     max_log_z : float
         Calibration v1: the log-normal duration factor is truncated at this many stds.
+
+    Raises
+    ------
+    ValueError
+        If a number is NaN, infinite or negative, or ``bump_fraction`` is not ordered (the
+        message names the argument, what was expected and what came); also for an unknown
+        calibration.
+    TypeError
+        If a number is not a number (a string, a bool, None where no default applies).
     """
 
     def __init__(
@@ -455,6 +476,26 @@ class ScriptedHuman:
             damping = float(defaults.get("damping", 25.0))
         if tremor_amplitude is None:
             tremor_amplitude = float(defaults.get("tremor_amplitude", 0.0005))
+        for name, value in (
+            ("stiffness", stiffness),
+            ("damping", damping),
+            ("max_force", max_force),
+            ("rot_stiffness", rot_stiffness),
+            ("rot_damping", rot_damping),
+            ("max_torque", max_torque),
+            ("stop_offset_std", stop_offset_std),
+            ("scatter_std", scatter_std),
+            ("duration_log_std", duration_log_std),
+            ("tremor_amplitude", tremor_amplitude),
+            ("scatter_scale", scatter_scale),
+            ("max_log_z", max_log_z),
+        ):
+            _check_non_negative(name, value)
+        lo, hi = (_check_non_negative("bump_fraction", v) for v in bump_fraction)
+        if lo > hi:
+            raise ValueError(
+                f"bump_fraction must be (low, high) with low <= high, got {bump_fraction}"
+            )
         self.scatter_scale = float(scatter_scale)
         self.max_log_z = float(max_log_z)
         self.stiffness = stiffness

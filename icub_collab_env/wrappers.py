@@ -190,8 +190,11 @@ class HistoryFeatures:
         return np.clip(out, low, high)
 
 
-class HistoryWrapper(gym.Wrapper):
+class HistoryWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Raw observation followed by :class:`HistoryFeatures` (float32).
+
+    It records its constructor arguments (as Gymnasium's wrappers do), so the wrapped env's
+    ``spec`` recreates it: ``gym.make(wrapped.spec)``.
 
     Parameters
     ----------
@@ -204,7 +207,8 @@ class HistoryWrapper(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, window: int = 8, stride: int = 5):
-        super().__init__(env)
+        gym.utils.RecordConstructorArgs.__init__(self, window=window, stride=stride)
+        gym.Wrapper.__init__(self, env)
         self.history = HistoryFeatures(window, stride)
         base = env.observation_space
         lo, hi = self.history.bounds()
@@ -253,7 +257,7 @@ class HistoryWrapper(gym.Wrapper):
         return self._obs(obs, self.history.update(obs)), reward, terminated, truncated, info
 
 
-class GoalConditionedWrapper(gym.Wrapper):
+class GoalConditionedWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``GoalEnv``-style dict observation told the true goal: the HER upper bound.
 
     ``observation`` is the raw observation (float32), ``achieved_goal`` the palm position and
@@ -267,22 +271,40 @@ class GoalConditionedWrapper(gym.Wrapper):
     - ``"dense"``: ``-distance`` (the env's ``reward_distance`` with weight 1, here also during
       the guided phase).
 
+    It records its constructor arguments (as Gymnasium's wrappers do), so the wrapped env's
+    ``spec`` recreates it: ``gym.make(wrapped.spec)``.
+
     Parameters
     ----------
     env : gymnasium.Env
-        An ``icub_collab_env`` env (position-only tasks: the orientation goal of ``sorting`` is
-        not part of the goal).
+        An ``icub_collab_env`` env of a position-only task (``heights``, ``FLT``).
     reward_type : {"sparse", "dense"}
         Reward of :meth:`compute_reward`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``reward_type``, or an env whose task has an orientation goal
+        (``sorting``): its success also needs the hand orientation, which the goal does not
+        carry, so the sparse reward could not be ``0`` exactly when ``is_success`` is.
     """
 
     REWARD_TYPES = ("sparse", "dense")
 
     def __init__(self, env: gym.Env, reward_type: str = "sparse"):
-        super().__init__(env)
+        gym.utils.RecordConstructorArgs.__init__(self, reward_type=reward_type)
+        gym.Wrapper.__init__(self, env)
         if reward_type not in self.REWARD_TYPES:
             raise ValueError(
                 f"unknown reward_type {reward_type!r}; expected one of {self.REWARD_TYPES}"
+            )
+        spec = getattr(env.unwrapped, "task_spec", None)
+        if spec is not None and spec.use_orientation:
+            raise ValueError(
+                "GoalConditionedWrapper expects an env of a position-only task (heights, FLT), "
+                f"got task {env.unwrapped.task!r}: its success also needs the hand orientation, "
+                "which the position goal does not carry, so the sparse reward could not be 0 "
+                "exactly when info['is_success'] is"
             )
         self.reward_type = reward_type
         self.success_radius = float(env.unwrapped.success_radius)

@@ -50,8 +50,8 @@ from icub_collab_env.records import write_record
 WRENCH_SOURCES = {"sensor": "wrench", "person": "human_wrench"}
 
 #: Short names accepted for --env: the latest version of each task's id (Heights-v3, FLT-v3:
-#: the v2 human kept within the recorded ranges; Sorting-v2). Earlier versions stay available by
-#: their full ids.
+#: the v2 human kept within the recorded ranges; Sorting-v3: the v2 human with the orientation
+#: reference kept within its band). Earlier versions stay available by their full ids.
 ALIASES = {task.lower(): env_id for env_id, task, _ in icub_collab_env.LATEST_ENV_IDS}
 
 

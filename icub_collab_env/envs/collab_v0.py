@@ -37,6 +37,13 @@ FORCE_MAX = 200.0  # N
 TORQUE_MAX = 20.0  # N m
 JOINT_SLACK = 0.1  # rad beyond the (soft) joint limits
 TIME_MAX = 60.0  # s; the observed time saturates there
+ORI_LEAD_MAX = 0.5  # rad; the orientation reference stays this close to the palm (sorting)
+
+#: Rules for the orientation reference of ``sorting`` (argument ``orientation_reference``):
+#: ``"reject"`` (v0-v2) drops a rotation command that would take the reference more than
+#: ``ORI_LEAD_MAX`` from the palm; ``"project"`` (v3) projects the reference back onto that
+#: band along the geodesic from the palm at every autonomous step.
+ORIENTATION_REFERENCES = ("reject", "project")
 
 #: Blocks of the observation vector, in the order ``ICubCollabEnv._get_obs`` concatenates them:
 #: (name, length). ``palm_quat`` is present only for tasks with an orientation (``sorting``).
@@ -92,6 +99,17 @@ def _start_qpos(task: str) -> tuple[float, ...]:
     return tuple(q)
 
 
+def _check_number(name: str, value: Any, *, positive: bool = False) -> float:
+    """``value`` as a float, refusing non-numbers, NaN, inf and the wrong sign by name."""
+    expected = "a finite number " + ("> 0" if positive else ">= 0")
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be {expected}, got {type(value).__name__} {value!r}")
+    v = float(value)
+    if not np.isfinite(v) or v < 0.0 or (positive and v == 0.0):
+        raise ValueError(f"{name} must be {expected}, got {v}")
+    return v
+
+
 def _build_options(spec: TaskSpec) -> BuildOptions:
     markers = [Marker("start_sphere", spec.start_sphere, (0.2, 0.4, 0.9, 0.45))]
     for name, pos in zip(spec.target_names, spec.spheres, strict=True):
@@ -128,8 +146,15 @@ class ICubCollabEnv(gym.Env):
     | 0-2 | palm reference velocity, x y z (root frame) | -1 | 1 | `max_hand_speed` | m/s |
     | 3-5 | palm angular velocity (`sorting`) | -1 | 1 | `max_hand_rot_speed` | rad/s |
 
-    The palm reference integrates the command and stays within 5 cm (and 0.5 rad) of the
-    actual palm. Actions outside the box are clipped; NaN raises `ValueError`.
+    The palm reference integrates the command and stays within 5 cm of the actual palm (a
+    longer lead is projected back onto the 5 cm sphere). The `sorting` orientation reference
+    integrates the angular command and stays within 0.5 rad of the palm orientation
+    (`orientation_reference`): from v3 on (`"project"`) it is projected back to 0.5 rad along
+    the geodesic from the palm at every autonomous step, with or without a rotation command;
+    in v0-v2 (`"reject"`) a rotation that would leave the band is dropped, and nothing
+    re-clamps the reference while the palm drifts, so it can end up outside the band and then
+    ignore every rotation command (Version History, v3). Actions outside the box are clipped;
+    NaN raises `ValueError`.
 
     ## Observation Space
 
@@ -196,7 +221,8 @@ class ICubCollabEnv(gym.Env):
     where the per-target scatter and bump of `TaskSpec.human_v1` replace the offsets and the
     bump fraction, the v2 ids `human_calibration="v2"`, which adds the recorded speed
     profiles and path shapes, and the v3 ids `human_calibration="v3"`, which keeps the v2
-    person within the recorded ranges.
+    person within the recorded ranges (on `sorting`, which has no recorded ranges, it is the
+    v2 person).
 
     ## Rewards
 
@@ -220,19 +246,28 @@ class ICubCollabEnv(gym.Env):
     2017 orientation: the joint angles that reach the mean start point, plus uniform noise of
     `reset_noise_scale` rad per joint (which varies the elbow posture), then moved to the drawn
     start point.
-    The target is drawn uniformly. `dt = 0.01` s (100 Hz control, `frame_skip` physics substeps
-    of 2 ms, implicit-fast integrator).
+    The target is drawn uniformly. `dt = 0.01` s (100 Hz control, `frame_skip` physics substeps,
+    2 ms each at the default 5, implicit-fast integrator).
 
     `reset(options=...)` accepts `target` (index or name), `release_fraction` (in [0, 1]),
-    `release_time` (s, >= 0), `full_demo` (bool: the person never lets go) and `style` (a
-    person style name).
+    `release_time` (s, >= 0), `full_demo` (a `bool` or numpy bool, None meaning False: the
+    person never lets go; anything else raises `TypeError`) and `style` (a person style name).
+    Giving `target` (or `release_fraction`) skips that random draw, so the generator's later
+    draws shift and the same seed then gives a different person than without the option: with
+    `target`, another start point, style, timing and stopping point; with `release_fraction`
+    (drawn just before the tremor), another tremor.
 
     ## Episode End
 
     - Termination: never (reaching the goal is not a terminal state; the score is the goal error
       at the end).
     - Truncation: by the registered time limit, `max_episode_steps` (500 for `Heights-v0`, 300
-      for `FLT-v0`, 400 for `Sorting-v0`).
+      for `FLT-v0`, 400 for `Sorting-v0`; the same for every version).
+    - An unstable simulation (MuJoCo's `mjWARN_BADQACC`: MuJoCo then resets the simulation
+      to t = 0 itself) raises `RuntimeError` from `step` instead of continuing from the reset
+      state; the episode is over and the next `step` needs a `reset()`. No finite action does
+      this with the default arguments; extreme `human_kwargs` (e.g. stiffness 1e5 N/m with no
+      damping) can.
 
     ## Arguments
 
@@ -252,9 +287,19 @@ class ICubCollabEnv(gym.Env):
     | `reset_noise_scale` | float | `0.01` | rad |
     | `human_kwargs` | dict or None | `None` | passed to `ScriptedHuman` |
     | `human_calibration` | str | `"v0"` | `"v0"`, `"v1"`, `"v2"` or `"v3"` (Version History) |
+    | `orientation_reference` | str or None | `None` | `"project"`, `"reject"`; None: by version |
     | `width` | int | `640` | render width |
     | `height` | int | `480` | render height |
     | `camera_name` | str | `"side"` | render camera |
+
+    `orientation_reference` is the `sorting` orientation reference's rule (Action Space); None
+    means the version's: `"reject"` for `human_calibration` v0-v2, `"project"` for v3.
+
+    The numbers are checked at construction: `frame_skip` an integer >= 1; `max_hand_speed`,
+    `max_hand_rot_speed`, `success_radius` and `success_angle_deg` finite and > 0; the
+    weights and `reset_noise_scale` finite and >= 0 (`ScriptedHuman` checks the
+    `human_kwargs` numbers, finite and >= 0). A wrong one raises `ValueError` (`TypeError`
+    for a non-number) naming the argument, what was expected and what came.
 
     ```python
     import gymnasium as gym
@@ -266,19 +311,37 @@ class ICubCollabEnv(gym.Env):
 
     ## Version History
 
-    - v3 (`Heights-v3`, `FLT-v3`; `human_calibration="v3"`): the v2 person kept within the
-      recorded support. After the v2 draws, the stopping point and path shape are redrawn while
-      the planned path length lies outside the recorded range of the class
-      (`TargetHuman.path_range_m`, less 3 / 6 mm at the lower / upper end for what the
-      follower adds), and the dwell and duration while the planned 5 mm onset or the planned
-      recording length lies outside the recorded dwell or duration range (`dwell_range_s`,
-      `duration_range_s`). So a v3 episode whose first draw lies inside (68-95 % of them,
-      depending on the class) is the v2 episode of the same seed; robot, spaces, reward and
-      time limits are v2's. Why: in v2 a few simulated extremes fell outside the recorded
-      ones (heights/bottom shortest path 6.2 cm against 6.9, FLT/left longest 23.4 against
-      22.2, heights/middle longest dwell 0.45 s against 0.42; `docs/env.md`, "v3"). No sorting
-      person was recorded, so there is no `Sorting-v3`; `human_calibration="v3"` on `sorting`
-      is v2.
+    - v3 (`Heights-v3`, `FLT-v3`, `Sorting-v3`; `human_calibration="v3"`). Spaces, reward
+      and time limits are v2's. What changed, and why:
+      - Heights-v3 and FLT-v3, the v2 person kept within the recorded support: after the v2
+        draws, the stopping point and path shape are redrawn while the planned path length
+        lies outside the recorded range of the class (`TargetHuman.path_range_m`, less 3 / 6 mm
+        at the lower / upper end for what the follower adds), and the dwell and duration while
+        the planned 5 mm onset or the planned recording length lies outside the recorded dwell
+        or duration range (`dwell_range_s`, `duration_range_s`). So a v3 episode whose first
+        draw lies inside (68-95 % of them, depending on the class) is the v2 episode of the
+        same seed. Why: in v2 a few simulated extremes fell outside the recorded ones
+        (heights/bottom shortest path 6.2 cm against 6.9, FLT/left longest 23.4 against 22.2,
+        heights/middle longest dwell 0.45 s against 0.42; `docs/env.md`, "v3").
+      - Sorting-v3, the orientation reference kept within its band (`orientation_reference`
+        defaults to `"project"` for calibration v3): a rotated reference more than 0.5 rad from
+        the palm is moved back to 0.5 rad along the geodesic from the palm, and so is a
+        reference the palm has drifted away from, at every autonomous step, with or without a
+        rotation command. Why: in v0-v2 such a rotation was dropped instead, and nothing
+        re-clamped the reference when the position task turned the palm, so the reference
+        could lock outside the band (1.3 rad after 150 steps of a pure vertical command) and
+        ignore every rotation command until the palm happened to come back: after 4 s of
+        random-sign bang-bang exploration, 16 of 20 Sorting-v2 episodes ignored 1 s of
+        commands turning back toward the palm, and no Sorting-v3 episode did
+        (`tests/env/test_versions.py`). No sorting person was recorded, so the Sorting-v3
+        person is the v2 person of the same seed, and its full demonstrations are Sorting-v2's
+        (the reference is only used after the release).
+      - Why an argument and not a calibration: the rule belongs to the robot's controller, not
+        to the person, so it is its own constructor argument, whose default follows
+        `human_calibration` (the version) so that the v0-v2 ids keep their rule bit for bit
+        and the v3 ids get the fixed one; it can be set either way on any calibration. On
+        `heights` and `FLT` it has no effect (their orientation reference is the fixed 2017
+        orientation), so Heights-v3 and FLT-v3 roll out as before Sorting-v3 existed.
     - v2 (`Heights-v2`, `FLT-v2`, `Sorting-v2`; `human_calibration="v2"`): the v1 person with the
       speed profile and the path shape refitted to what a recogniser sees in the first 20-40 %
       of a recording. Everything else (durations, dwell, stopping point, robot, spaces, reward,
@@ -343,6 +406,7 @@ class ICubCollabEnv(gym.Env):
         reset_noise_scale: float = 0.01,
         human_kwargs: dict[str, Any] | None = None,
         human_calibration: str = "v0",
+        orientation_reference: str | None = None,
         width: int = 640,
         height: int = 480,
         camera_name: str = "side",
@@ -354,8 +418,13 @@ class ICubCollabEnv(gym.Env):
                 f"unknown render_mode {render_mode!r}; expected None or one of "
                 f"{self.metadata['render_modes']}"
             )
-        if int(frame_skip) < 1:
-            raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)):
+            raise TypeError(
+                f"frame_skip must be an integer >= 1, got {type(frame_skip).__name__} "
+                f"{frame_skip!r}"
+            )
+        if frame_skip < 1:
+            raise ValueError(f"frame_skip must be an integer >= 1, got {frame_skip}")
         lo, hi = (float(v) for v in release_range)
         if not 0.0 <= lo <= hi <= 1.0:
             raise ValueError(
@@ -365,15 +434,19 @@ class ICubCollabEnv(gym.Env):
         self.task_spec = TASKS[task]
         self.render_mode = render_mode
         self.frame_skip = int(frame_skip)
-        self.max_hand_speed = float(max_hand_speed)
-        self.max_hand_rot_speed = float(max_hand_rot_speed)
-        self.distance_weight = float(distance_weight)
-        self.orientation_weight = float(orientation_weight)
-        self.ctrl_cost_weight = float(ctrl_cost_weight)
-        self.success_radius = float(success_radius)
-        self.success_angle_deg = float(success_angle_deg)
+        self.max_hand_speed = _check_number("max_hand_speed", max_hand_speed, positive=True)
+        self.max_hand_rot_speed = _check_number(
+            "max_hand_rot_speed", max_hand_rot_speed, positive=True
+        )
+        self.distance_weight = _check_number("distance_weight", distance_weight)
+        self.orientation_weight = _check_number("orientation_weight", orientation_weight)
+        self.ctrl_cost_weight = _check_number("ctrl_cost_weight", ctrl_cost_weight)
+        self.success_radius = _check_number("success_radius", success_radius, positive=True)
+        self.success_angle_deg = _check_number(
+            "success_angle_deg", success_angle_deg, positive=True
+        )
         self.release_range = (lo, hi)
-        self.reset_noise_scale = float(reset_noise_scale)
+        self.reset_noise_scale = _check_number("reset_noise_scale", reset_noise_scale)
         self.human_kwargs = dict(human_kwargs or {})
         if human_calibration not in CALIBRATIONS:
             raise ValueError(
@@ -383,6 +456,16 @@ class ICubCollabEnv(gym.Env):
         if "calibration" in self.human_kwargs:
             raise ValueError("give the calibration as human_calibration, not in human_kwargs")
         self.human_calibration = human_calibration
+        if orientation_reference is None:
+            # the rule of the version: v0-v2 keep their rule bit for bit, v3 fixes it
+            old = human_calibration in ("v0", "v1", "v2")
+            orientation_reference = "reject" if old else "project"
+        if orientation_reference not in ORIENTATION_REFERENCES:
+            raise ValueError(
+                f"unknown orientation_reference {orientation_reference!r}; expected None or one "
+                f"of {ORIENTATION_REFERENCES}"
+            )
+        self.orientation_reference = orientation_reference
         self.width, self.height, self.camera_name = int(width), int(height), camera_name
 
         self.model = load_model(_build_options(self.task_spec))
@@ -480,7 +563,13 @@ class ICubCollabEnv(gym.Env):
             out["release_time"] = rt
         if frac is not None and rt is not None:
             raise ValueError("give at most one of release_fraction and release_time")
-        out["full_demo"] = bool(options.get("full_demo", False))
+        full_demo = options.get("full_demo")
+        if full_demo is not None and not isinstance(full_demo, (bool, np.bool_)):
+            raise TypeError(
+                f"full_demo must be a bool (or None for False), got {type(full_demo).__name__} "
+                f"{full_demo!r}"
+            )
+        out["full_demo"] = bool(full_demo)
         if out["full_demo"] and (frac is not None or rt is not None):
             raise ValueError(
                 "full_demo=True (the person never lets go) excludes release_fraction and "
@@ -580,7 +669,8 @@ class ICubCollabEnv(gym.Env):
         """
         if not self._episode_started:
             raise gym.error.ResetNeeded(
-                "call reset() before step(): no episode has started (or the last reset failed)"
+                "call reset() before step(): no episode has started (or the last reset failed, "
+                "or the simulation went unstable)"
             )
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action_space.shape:
@@ -615,7 +705,19 @@ class ICubCollabEnv(gym.Env):
             if self._use_ori:
                 self._quat_ref = self._integrate_world(self._quat_ref, a[3:6])
             self.controller.step(self._pos_ref, self._quat_ref)
+        bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        n_bad = int(bad_qacc.number)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        if int(bad_qacc.number) > n_bad:
+            # MuJoCo has reset the simulation to qpos0 at t = 0: the episode cannot continue.
+            self._episode_started = False
+            raise RuntimeError(
+                f"MuJoCo simulation unstable at t = {t:.2f} s (bad joint acceleration, "
+                f"mjWARN_BADQACC, at DoF {int(bad_qacc.lastinfo)}): MuJoCo reset the "
+                "simulation, so the episode is lost. Expected stable dynamics; check the "
+                "constructor arguments (frame_skip, human_kwargs stiffness / damping / "
+                "max_force). Call reset() to start a new episode."
+            )
         if not self.human.holding(float(data.time)):
             arm.clear_palm_wrench()  # the person let go at the end of this step
             self._human_wrench = np.zeros(6)
@@ -630,19 +732,43 @@ class ICubCollabEnv(gym.Env):
             self.render()
         return self._get_obs(), reward, False, False, info
 
-    def _integrate_world(self, quat: NDArray[np.float64], a: NDArray[np.float64]):
+    def _integrate_world(
+        self, quat: NDArray[np.float64], a: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The orientation reference after a step of the angular command ``a`` (world frame).
+
+        The reference is kept within ``ORI_LEAD_MAX`` of the palm by ``orientation_reference``:
+        ``"reject"`` (v0-v2) keeps ``quat`` when the rotated reference would leave the band
+        (and never revisits a zero command); ``"project"`` (v3) moves the rotated reference,
+        or ``quat`` itself for a zero command, back onto the band along the geodesic from
+        the palm, so the palm drifting away cannot leave the reference outside.
+        """
         omega = a * self.max_hand_rot_speed * self.dt
-        rot = np.empty(4)
         angle = float(np.linalg.norm(omega))
+        project = self.orientation_reference == "project"
         if angle < 1e-12:
-            return quat
+            return self._project_to_band(quat) if project else quat
+        rot = np.empty(4)
         mujoco.mju_axisAngle2Quat(rot, omega / angle, angle)
         out = np.empty(4)
         mujoco.mju_mulQuat(out, rot, quat)
+        if project:
+            return self._project_to_band(out / np.linalg.norm(out))
         palm = self.arm.palm_quat
         # Keep the reference within 0.5 rad of the actual palm orientation.
-        if quat_angle(out, palm) > 0.5:
+        if quat_angle(out, palm) > ORI_LEAD_MAX:
             return quat
+        return out / np.linalg.norm(out)
+
+    def _project_to_band(self, quat: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``quat``, or the point ``ORI_LEAD_MAX`` from the palm on the geodesic toward it."""
+        palm = self.arm.palm_quat
+        if quat_angle(quat, palm) <= ORI_LEAD_MAX:
+            return quat
+        v = np.empty(3)
+        mujoco.mju_subQuat(v, quat, palm)  # palm * exp(v) = quat (palm frame)
+        out = palm.copy()
+        mujoco.mju_quatIntegrate(out, v, ORI_LEAD_MAX / float(np.linalg.norm(v)))
         return out / np.linalg.norm(out)
 
     def _get_rew(self, action: NDArray[np.float64]) -> dict[str, float]:

@@ -122,3 +122,8 @@ icub_collab_env/Heights-v3:
 
 icub_collab_env/FLT-v3:
   <<: *flt_v2
+
+# Sorting-v3 (the orientation reference projected back onto its 0.5 rad band instead of locked
+# outside it; the v2 person, so the same demonstrations): the sorting configuration, unchanged.
+icub_collab_env/Sorting-v3:
+  <<: *sorting

@@ -483,3 +483,94 @@ def test_person_force_moves_the_arm():
         forces.append(np.linalg.norm(info["human_wrench"][:3]))
     assert np.linalg.norm(env.unwrapped.arm.palm_pos - p0) > 0.15
     assert 0.5 < max(forces) <= 30.0
+
+
+def test_full_demo_option_must_be_a_bool():
+    """Bug 2: a truthy non-bool (``"False"``) used to turn a full demonstration on."""
+    env = make("icub_collab_env/Heights-v3")
+    for bad in ("False", "no", 0, 1, 1.0, np.array([True])):
+        with pytest.raises(TypeError, match=f"full_demo must be a bool.*got {type(bad).__name__}"):
+            env.reset(seed=0, options={"full_demo": bad})
+    for value, full in ((True, True), (np.True_, True), (False, False), (np.False_, False),
+                        (None, False)):  # fmt: skip
+        _, info = env.reset(seed=0, options={"full_demo": value})
+        assert (info["release_time"] == np.inf) == full, value
+    _, info = env.reset(seed=0)
+    assert np.isfinite(info["release_time"])
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"max_hand_speed": float("nan")}, r"max_hand_speed must be a finite number > 0, got nan"),
+        ({"max_hand_speed": -1.0}, r"max_hand_speed must be a finite number > 0, got -1.0"),
+        ({"max_hand_speed": 0.0}, r"max_hand_speed must be a finite number > 0, got 0.0"),
+        ({"max_hand_rot_speed": float("inf")}, r"max_hand_rot_speed .*> 0, got inf"),
+        ({"distance_weight": float("nan")}, r"distance_weight must be a finite number >= 0"),
+        ({"orientation_weight": -0.1}, r"orientation_weight .*>= 0, got -0.1"),
+        ({"ctrl_cost_weight": float("-inf")}, r"ctrl_cost_weight .*>= 0, got -inf"),
+        ({"success_radius": 0.0}, r"success_radius must be a finite number > 0, got 0.0"),
+        ({"success_angle_deg": float("nan")}, r"success_angle_deg .*> 0, got nan"),
+        ({"reset_noise_scale": -1.0}, r"reset_noise_scale .*>= 0, got -1.0"),
+        ({"frame_skip": 0}, r"frame_skip must be an integer >= 1, got 0"),
+        ({"human_kwargs": {"damping": -100.0}}, r"damping must be a finite number >= 0, got -100"),
+        ({"human_kwargs": {"stiffness": float("nan")}}, r"stiffness .*>= 0, got nan"),
+        ({"human_kwargs": {"max_force": -1.0}}, r"max_force .*>= 0, got -1.0"),
+        ({"human_kwargs": {"tremor_amplitude": -1e-4}}, r"tremor_amplitude .*>= 0"),
+        ({"human_kwargs": {"stop_offset_std": float("inf")}}, r"stop_offset_std .*got inf"),
+        ({"human_kwargs": {"scatter_std": -0.01}}, r"scatter_std .*>= 0, got -0.01"),
+        ({"human_kwargs": {"duration_log_std": float("nan")}}, r"duration_log_std .*got nan"),
+        ({"human_kwargs": {"max_torque": -1.0}}, r"max_torque .*>= 0, got -1.0"),
+        ({"human_kwargs": {"bump_fraction": (0.2, 0.1)}}, r"bump_fraction .*low <= high"),
+    ],
+)
+def test_constructor_numbers_are_checked(kwargs, match):
+    """Bug 3: non-finite or wrong-sign numbers are refused at construction, by name."""
+    with pytest.raises(ValueError, match=match):
+        ICubCollabEnv(task="sorting", **kwargs)
+
+
+def test_constructor_non_numbers_are_refused_by_type():
+    for kwargs, match in (
+        ({"frame_skip": 2.7}, r"frame_skip must be an integer >= 1, got float 2.7"),
+        ({"frame_skip": True}, r"frame_skip must be an integer >= 1, got bool"),
+        ({"max_hand_speed": "0.5"}, r"max_hand_speed must be a finite number > 0, got str"),
+        ({"human_kwargs": {"damping": None, "stiffness": "400"}}, r"stiffness .*got str"),
+    ):
+        with pytest.raises(TypeError, match=match):
+            ICubCollabEnv(task="heights", **kwargs)
+    # numpy scalars and integers are numbers
+    env = ICubCollabEnv(frame_skip=np.int64(5), max_hand_speed=np.float32(0.5), success_radius=1)
+    assert env.frame_skip == 5 and env.max_hand_speed == 0.5 and env.success_radius == 1.0
+
+
+def test_instability_raises_instead_of_continuing_from_a_reset_sim():
+    """Bug 3: MuJoCo's bad-acceleration warning (it resets the sim itself) is an error."""
+    stiff = {"max_force": 1e6, "stiffness": 1e5, "damping": 0.0}
+    env = make("icub_collab_env/Heights-v3", human_kwargs=stiff).unwrapped
+    env.reset(seed=0, options={"full_demo": True})
+    with pytest.raises(RuntimeError, match=r"unstable.*mjWARN_BADQACC.*reset\(\)"):
+        for _ in range(200):
+            _, _, _, _, info = env.step(np.zeros(3))
+            assert info["time"] > 0.0  # the clock never goes back before the error
+    with pytest.raises(gym.error.ResetNeeded, match="unstable"):
+        env.step(np.zeros(3))
+    env.reset(seed=1)  # a reset starts a new episode
+    assert np.all(np.isfinite(env.step(np.zeros(3))[0]))
+
+
+@pytest.mark.parametrize("env_id", ALL_IDS)
+def test_every_id_constructs_with_its_defaults_and_the_checks(env_id):
+    env = make(env_id).unwrapped
+    assert env.frame_skip == 5 and env.max_hand_speed == 0.5 and env.success_radius == 0.03
+    assert env.orientation_reference == ("project" if env_id.endswith("-v3") else "reject")
+
+
+def test_target_option_skips_its_draw_so_the_person_changes():
+    """Documented in the reset options: the same seed with ``target`` is another person."""
+    env = make("icub_collab_env/Heights-v3")
+    obs0, info0 = env.reset(seed=0)
+    obs1, info1 = env.reset(seed=0, options={"target": info0["target_name"]})
+    assert info1["target_index"] == info0["target_index"]
+    assert not np.array_equal(obs0, obs1)  # another start point
+    assert not np.array_equal(info0["stop_point"], info1["stop_point"])

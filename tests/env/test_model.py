@@ -64,7 +64,14 @@ def test_palm_at_recorded_start_with_fixed_orientation(arm):
     # Seed-data README: these angles put the palm at the mean start point, fixed orientation.
     arm.set_joint_state(START_QPOS)
     assert np.linalg.norm(arm.palm_pos - np.array([-0.264, -0.096, 0.051])) < 1.5e-3
-    assert np.rad2deg(quat_angle(arm.palm_quat, FIXED_QUAT)) < 1.0
+    # The figures of docs/env.md ("Robot model", "Joint limits"): 0.04 degrees from the fixed
+    # orientation at the README angles, 1.35 degrees once they are clipped to the applied
+    # limits (wrist pitch -66.3 to -65 degrees; wrist yaw 25.0 to 24.98).
+    assert np.rad2deg(quat_angle(arm.palm_quat, FIXED_QUAT)) == pytest.approx(0.04, abs=0.005)
+    clipped = np.clip(START_QPOS, arm.lower, arm.upper)
+    assert list(np.flatnonzero(clipped != START_QPOS)) == [5, 6]
+    arm.set_joint_state(clipped)
+    assert np.rad2deg(quat_angle(arm.palm_quat, FIXED_QUAT)) == pytest.approx(1.35, abs=0.005)
 
 
 def test_sensors_and_sites(arm):

@@ -1,4 +1,4 @@
-"""Env versions (issue 3): v0, v1 and v2 stay bit for bit; the refitted humans conform."""
+"""Env versions (issue 3): v0, v1, v2 and v3 stay bit for bit; the refitted humans conform."""
 
 import hashlib
 import warnings
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import icub_collab_env
-from icub_collab_env.envs.collab_v0 import ICubCollabEnv
+from icub_collab_env.envs.collab_v0 import ORI_LEAD_MAX, ICubCollabEnv
 from icub_collab_env.human import (
     STYLES,
     STYLES_V1,
@@ -20,6 +20,7 @@ from icub_collab_env.human import (
     planned_path_length,
     skewed_phase,
 )
+from icub_collab_env.robot import quat_angle
 from icub_collab_env.tasks import TASKS
 
 V0_IDS = [eid for eid, _, _ in icub_collab_env.ENV_IDS]
@@ -69,6 +70,16 @@ V1_DIGEST = "0f1dd64d76a95fcd29e3e270c3a522b0363dd0a2c0e32981f493f0cde40a9cc5"
 #: The same over the three v2 ids, measured on the committed v2 code before v3 was added (a
 #: worktree of that commit), with the same versions.
 V2_DIGEST = "59e31cb52ed799633f5af3a17f78032064bbef168ad335c95fcf5a9af76586c9"
+
+#: The same per v3 id, with the same versions: Heights-v3 and FLT-v3 measured on the committed
+#: code before Sorting-v3 was added (adding it, and the orientation-reference argument, left
+#: them unchanged), Sorting-v3 when it was added.
+_V3 = "icub_collab_env/{}-v3"
+V3_DIGESTS = {
+    _V3.format("Heights"): "265ca9a9a840e0b529cd55db8057617770832044de1232e644606cf773d94dfb",
+    _V3.format("FLT"): "18fac156bd4f21a253971a96275662f32fcf2818c6aba0dc3613aec9e479155c",
+    _V3.format("Sorting"): "7b16c477392f1511997abf6165f74e1915fb1a4caa1123a905ff9f4718ede52a",
+}
 
 
 def rollout_digest(env_ids) -> str:
@@ -138,8 +149,10 @@ def test_v0_plans_unchanged(env_id):
 
 
 @pytest.mark.parametrize(
-    "env_ids, digest", [(V0_IDS, V0_DIGEST), (V1_IDS, V1_DIGEST), (V2_IDS, V2_DIGEST)],
-    ids=["v0", "v1", "v2"],
+    "env_ids, digest",
+    [(V0_IDS, V0_DIGEST), (V1_IDS, V1_DIGEST), (V2_IDS, V2_DIGEST)]
+    + [([e], d) for e, d in V3_DIGESTS.items()],
+    ids=["v0", "v1", "v2"] + [e.split("/")[1] for e in V3_DIGESTS],
 )  # fmt: skip
 def test_rollouts_bit_for_bit(env_ids, digest):
     versions = (mujoco.__version__, np.__version__)
@@ -184,8 +197,9 @@ def test_v2_plans_share_v1_draws_and_draw_recorded_shapes(env_id):
         assert p1.bump2 is None
 
 
-def test_v3_ids_registered_for_the_recorded_tasks():
-    assert [t for _, t, _ in icub_collab_env.ENV_IDS_V3] == ["heights", "FLT"]
+def test_v3_ids_registered_like_v2():
+    assert [t for _, t, _ in icub_collab_env.ENV_IDS_V3] == ["heights", "FLT", "sorting"]
+    assert set(V3_DIGESTS) == set(V3_IDS)
     for e3, t3, s3 in icub_collab_env.ENV_IDS_V3:
         e2 = e3.replace("-v3", "-v2")
         assert gym.spec(e3).kwargs == {"task": t3, "human_calibration": "v3"}
@@ -194,16 +208,21 @@ def test_v3_ids_registered_for_the_recorded_tasks():
     assert latest == {
         "heights": "icub_collab_env/Heights-v3",
         "FLT": "icub_collab_env/FLT-v3",
-        "sorting": "icub_collab_env/Sorting-v2",
+        "sorting": "icub_collab_env/Sorting-v3",
     }
+    assert icub_collab_env.LATEST_ENV_IDS == icub_collab_env.ENV_IDS_V3
     assert make(V3_IDS[0]).unwrapped.human.styles is STYLES_V2
+    # the orientation-reference rule follows the version (v0-v2 keep theirs bit for bit)
+    rules = {e: make(e).unwrapped.orientation_reference for e, _, _ in icub_collab_env.ALL_ENV_IDS}
+    assert {e for e, r in rules.items() if r == "project"} == set(V3_IDS)
+    assert {r for e, r in rules.items() if e not in V3_IDS} == {"reject"}
 
 
 def _planned_length(plan) -> float:
     return planned_path_length(plan.start, plan.stop, plan.bump, plan.bump2)
 
 
-@pytest.mark.parametrize("env_id", V3_IDS)
+@pytest.mark.parametrize("env_id", [e for e in V3_IDS if "Sorting" not in e])
 def test_v3_keeps_v2_plans_inside_the_recorded_ranges_and_redraws_the_others(env_id):
     """A v3 plan is the v2 plan of the seed when that one lies inside, else a redrawn one."""
     from icub_collab_env.human import V3_PATH_MARGIN_M
@@ -243,6 +262,13 @@ def test_v3_sorting_has_no_recorded_ranges_so_plans_are_v2s():
             pb.style, pb.dwell, pb.duration, pb.release_time
         )  # fmt: skip
         np.testing.assert_array_equal(pa.stop, pb.stop)
+    # so the full demonstrations (where the orientation reference is unused) are v2's too
+    v3, v2 = make("icub_collab_env/Sorting-v3"), make("icub_collab_env/Sorting-v2")
+    for env in (v3, v2):
+        env.reset(seed=7, options={"full_demo": True})
+    for _ in range(150):
+        a = np.ones(6, np.float32)  # ignored while the person holds the hand
+        assert np.array_equal(v3.step(a)[0], v2.step(a)[0])
 
 
 def test_beta_phase():
@@ -338,3 +364,84 @@ def test_skewed_phase():
         # Earlier onset than minimum jerk: 5 % of the way is reached sooner.
         mj = np.array([min_jerk(t)[0] for t in taus])
         assert np.argmax(s > 0.05) < np.argmax(mj > 0.05)
+
+
+def test_sorting_v3_orientation_reference_stays_in_band_and_follows_rotation_commands():
+    """The audit's lock (bug 1): translate only for 150 steps, then rotate."""
+    env = make("icub_collab_env/Sorting-v3")
+    u = env.unwrapped
+    assert u.orientation_reference == "project"
+    env.reset(seed=0, options={"release_time": 0.0})
+
+    def step(action):
+        palm = u.arm.palm_quat  # the band is about the palm the step starts from
+        env.step(np.array(action, np.float32))
+        lead = quat_angle(u._quat_ref, palm)
+        assert lead <= ORI_LEAD_MAX + 1e-9
+        # the palm turns little in one step, so it stays within the band after it too
+        assert quat_angle(u._quat_ref, u.arm.palm_quat) <= ORI_LEAD_MAX + 0.05
+        return lead
+
+    leads = [step([0, 0, 1, 0, 0, 0]) for _ in range(150)]
+    # the palm drifted far enough for the band to bind (Sorting-v2 reaches 1.3 rad here)
+    assert max(leads) > ORI_LEAD_MAX - 1e-6
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            q0 = u._quat_ref.copy()
+            action = np.zeros(6)
+            action[3 + axis] = sign
+            for _ in range(20):
+                step(action)
+            assert quat_angle(q0, u._quat_ref) > 0.05, (axis, sign)
+
+
+def test_orientation_reference_argument():
+    """The rule can be chosen on any calibration; a wrong one is refused by name."""
+    env = ICubCollabEnv(task="sorting", human_calibration="v2", orientation_reference="project")
+    ref = ICubCollabEnv(task="sorting", human_calibration="v3")
+    for e in (env, ref):
+        e.reset(seed=3, options={"release_time": 0.0})
+    for _ in range(60):  # same person (v3 on sorting is v2), same rule: same rollout
+        a = np.array([0, 0, 1, 0.3, 0, 0])
+        assert np.array_equal(env.step(a)[0], ref.step(a)[0])
+    assert ICubCollabEnv(task="sorting", human_calibration="v3", orientation_reference="reject"
+                         ).orientation_reference == "reject"  # fmt: skip
+    with pytest.raises(ValueError, match=r"orientation_reference 'clamp'.*'reject', 'project'"):
+        ICubCollabEnv(task="sorting", orientation_reference="clamp")
+
+
+def _locked_explorations(env_id: str, n: int = 20) -> int:
+    """Random-sign bang-bang episodes after which turning back toward the palm is ignored.
+
+    Each episode (seed ``s``) releases at once, holds a random sign per action axis for 50 steps
+    at a time for 400 steps, then commands the rotation toward the palm for 100 steps. It counts
+    as locked when no step of those 100 changed the orientation reference.
+    """
+    from icub_collab_env.robot import quat_error
+
+    env = make(env_id)
+    u = env.unwrapped
+    locked = 0
+    for s in range(n):
+        rng = np.random.default_rng(s)
+        env.reset(seed=s, options={"release_time": 0.0})
+        for k in range(400):
+            if k % 50 == 0:
+                sign = rng.choice([-1.0, 1.0], size=6)
+            env.step(sign)
+        changed = 0
+        for _ in range(100):
+            e = quat_error(
+                u.arm.palm_quat, u._quat_ref
+            )  # rotation taking the reference to the palm
+            q0 = u._quat_ref.copy()
+            env.step(np.concatenate([np.zeros(3), np.clip(e / (np.linalg.norm(e) + 1e-9), -1, 1)]))
+            changed += not np.array_equal(q0, u._quat_ref)
+        locked += changed == 0
+    return locked
+
+
+def test_sorting_v3_random_exploration_never_locks_the_orientation_reference():
+    """The figure of the Version History: 16 of 20 explorations lock Sorting-v2, none v3."""
+    assert _locked_explorations("icub_collab_env/Sorting-v3") == 0
+    assert _locked_explorations("icub_collab_env/Sorting-v2") == 16

@@ -430,10 +430,11 @@ class ScriptedHuman:
         Range of the path bump, as a fraction of the start-stop distance.
     tremor_amplitude : float, optional
         Upper bound of the per-axis tremor amplitude (m), 8-12 Hz; 0.5 mm in calibration v0,
-        0.2 mm in v1 (the recorded paths are smooth: path / chord down to 1.01).
+        0.1 mm from v1 on (the recorded paths are smooth: path / chord down to 1.01).
     calibration : str
-        ``"v0"`` (first release) or ``"v1"`` (see the module docstring): the style table
-        (:data:`STYLES` or :data:`STYLES_V1`) and the way :meth:`plan` draws the movement.
+        ``"v0"`` (first release), ``"v1"``, ``"v2"`` or ``"v3"`` (see the module docstring):
+        the style table (:data:`STYLES`, :data:`STYLES_V1` or :data:`STYLES_V2`) and the way
+        :meth:`plan` draws the movement.
     scatter_scale : float
         Calibration v1: factor on the per-target stopping-point std of :class:`TargetHuman`.
     max_log_z : float

@@ -632,13 +632,10 @@ def _model_from(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> Intentio
         model._check_noise()
     except ValueError as exc:
         raise ValueError(f"IntentionModel parameter 'noise': {exc}") from exc
-    for name in ("recognition_dims", "duration_dims"):
-        dims = getattr(model, name)
-        _require(
-            dims is None or (len(set(dims)) == len(dims) and max(dims) < n_dims),
-            f"IntentionModel parameter {name!r}: expected distinct indices in [0, {n_dims}), "
-            f"got {dims}",
-        )
+    try:
+        model._check_dim_params()  # the onset, recognition and duration dims, as fit does
+    except ValueError as exc:
+        raise ValueError(f"IntentionModel parameter: {exc}") from exc
     sizes: dict[str, int] = {}
     grid = _array(arrays, "grid", ("G",), sizes)
     _require(

@@ -224,7 +224,7 @@ DAMAGED = {
     "dims out of range": (
         _param("recognition_dims", [0, 7]),
         None,
-        r"'recognition_dims': expected distinct indices in \[0, 3\), got \[0, 7\]",
+        r"parameter: recognition_dims must be distinct dimension indices in \[0, 3\) .*\[0, 7\]",
     ),
     "n_dims wrong": (_set("n_dims", 2), None, r"expected shape \(12,\) \(n_basis 6 x n_dims 2\)"),
     "tasks short": (

@@ -37,15 +37,17 @@ from icub_collab_env.records import DWELL_THRESHOLD, RECORD_TAIL_S
 from icub_collab_env.robot import quat_error
 
 
-def _check_non_negative(name: str, value: object) -> float:
-    """``value`` as a float, refusing non-numbers, NaN, inf and negative values by name."""
+def check_number(name: str, value: object, *, positive: bool = False) -> float:
+    """``value`` as a float, refusing non-numbers, NaN, inf and the wrong sign by name.
+
+    ``positive`` asks for > 0, otherwise >= 0. Used for the env's and the person's arguments.
+    """
+    expected = "a finite number " + ("> 0" if positive else ">= 0")
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(
-            f"{name} must be a finite number >= 0, got {type(value).__name__} {value!r}"
-        )
+        raise TypeError(f"{name} must be {expected}, got {type(value).__name__} {value!r}")
     v = float(value)
-    if not (np.isfinite(v) and v >= 0.0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+    if not np.isfinite(v) or v < 0.0 or (positive and v == 0.0):
+        raise ValueError(f"{name} must be {expected}, got {v}")
     return v
 
 
@@ -491,8 +493,8 @@ class ScriptedHuman:
             ("scatter_scale", scatter_scale),
             ("max_log_z", max_log_z),
         ):
-            _check_non_negative(name, value)
-        lo, hi = (_check_non_negative("bump_fraction", v) for v in bump_fraction)
+            check_number(name, value)
+        lo, hi = (check_number("bump_fraction", v) for v in bump_fraction)
         if lo > hi:
             raise ValueError(
                 f"bump_fraction must be (low, high) with low <= high, got {bump_fraction}"

@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from icub_collab_env.human import CALIBRATIONS, STYLES, ScriptedHuman
+from icub_collab_env.human import CALIBRATIONS, STYLES, ScriptedHuman, check_number
 from icub_collab_env.model import ARM_JOINTS, BuildOptions, Marker, load_model
 from icub_collab_env.robot import (
     FIXED_QUAT,
@@ -97,17 +97,6 @@ def _start_qpos(task: str) -> tuple[float, ...]:
         return tuple(START_QPOS)
     q, _, _ = solve_ik(arm, np.array(spec.start_point), FIXED_QUAT, orientation_weight=0.05)
     return tuple(q)
-
-
-def _check_number(name: str, value: Any, *, positive: bool = False) -> float:
-    """``value`` as a float, refusing non-numbers, NaN, inf and the wrong sign by name."""
-    expected = "a finite number " + ("> 0" if positive else ">= 0")
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be {expected}, got {type(value).__name__} {value!r}")
-    v = float(value)
-    if not np.isfinite(v) or v < 0.0 or (positive and v == 0.0):
-        raise ValueError(f"{name} must be {expected}, got {v}")
-    return v
 
 
 def _build_options(spec: TaskSpec) -> BuildOptions:
@@ -329,7 +318,7 @@ class ICubCollabEnv(gym.Env):
         reference the palm has drifted away from, at every autonomous step, with or without a
         rotation command. Why: in v0-v2 such a rotation was dropped instead, and nothing
         re-clamped the reference when the position task turned the palm, so the reference
-        could lock outside the band (1.3 rad after 150 steps of a pure vertical command) and
+        could lock outside the band (after a pure vertical command, for instance) and
         ignore every rotation command until the palm happened to come back: after 4 s of
         random-sign bang-bang exploration, 16 of 20 Sorting-v2 episodes ignored 1 s of
         commands turning back toward the palm, and no Sorting-v3 episode did
@@ -434,19 +423,17 @@ class ICubCollabEnv(gym.Env):
         self.task_spec = TASKS[task]
         self.render_mode = render_mode
         self.frame_skip = int(frame_skip)
-        self.max_hand_speed = _check_number("max_hand_speed", max_hand_speed, positive=True)
-        self.max_hand_rot_speed = _check_number(
+        self.max_hand_speed = check_number("max_hand_speed", max_hand_speed, positive=True)
+        self.max_hand_rot_speed = check_number(
             "max_hand_rot_speed", max_hand_rot_speed, positive=True
         )
-        self.distance_weight = _check_number("distance_weight", distance_weight)
-        self.orientation_weight = _check_number("orientation_weight", orientation_weight)
-        self.ctrl_cost_weight = _check_number("ctrl_cost_weight", ctrl_cost_weight)
-        self.success_radius = _check_number("success_radius", success_radius, positive=True)
-        self.success_angle_deg = _check_number(
-            "success_angle_deg", success_angle_deg, positive=True
-        )
+        self.distance_weight = check_number("distance_weight", distance_weight)
+        self.orientation_weight = check_number("orientation_weight", orientation_weight)
+        self.ctrl_cost_weight = check_number("ctrl_cost_weight", ctrl_cost_weight)
+        self.success_radius = check_number("success_radius", success_radius, positive=True)
+        self.success_angle_deg = check_number("success_angle_deg", success_angle_deg, positive=True)
         self.release_range = (lo, hi)
-        self.reset_noise_scale = _check_number("reset_noise_scale", reset_noise_scale)
+        self.reset_noise_scale = check_number("reset_noise_scale", reset_noise_scale)
         self.human_kwargs = dict(human_kwargs or {})
         if human_calibration not in CALIBRATIONS:
             raise ValueError(

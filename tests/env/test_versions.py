@@ -383,7 +383,7 @@ def test_sorting_v3_orientation_reference_stays_in_band_and_follows_rotation_com
         return lead
 
     leads = [step([0, 0, 1, 0, 0, 0]) for _ in range(150)]
-    # the palm drifted far enough for the band to bind (Sorting-v2 reaches 1.3 rad here)
+    # the palm drifted far enough for the band to bind
     assert max(leads) > ORI_LEAD_MAX - 1e-6
     for axis in range(3):
         for sign in (-1.0, 1.0):

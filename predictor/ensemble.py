@@ -62,6 +62,11 @@ class PooledModel:
     ----------
     models_ : list of IntentionModel
     tasks_ : tuple of str
+    pool_weights_ : ndarray, shape (n_members,)
+        The normalised pool weights.
+    cv_score_ : float
+        With ``weights="cv"`` only: the mean held-out log pooled posterior of the true task
+        that the chosen weights reach (set once every member is fitted).
     """
 
     def __init__(
@@ -99,11 +104,11 @@ class PooledModel:
         if isinstance(self.weights, str):
             if self.weights != "cv":
                 raise ValueError(f"weights must be a sequence, None or 'cv', got {self.weights!r}")
-            w = self._cv_weights(demos, times, dt)
+            w, cv_score = self._cv_weights(demos, times, dt)
         elif self.weights is None:
-            w = np.ones(len(self.members))
+            w, cv_score = np.ones(len(self.members)), None
         else:
-            w = np.asarray(self.weights, float)
+            w, cv_score = np.asarray(self.weights, float), None
         if w.shape != (len(self.members),) or np.any(w < 0) or not w.sum() > 0:
             raise ValueError(
                 f"weights must be {len(self.members)} non-negative numbers, got {self.weights!r}"
@@ -111,9 +116,13 @@ class PooledModel:
         models = [IntentionModel(**dict(p)).fit(demos, times, dt) for p in self.members]
         # assigned together once every member is fitted (a failed fit changes nothing)
         self.pool_weights_, self.models_, self.tasks_ = w / w.sum(), models, models[0].tasks_
+        if cv_score is None:
+            self.__dict__.pop("cv_score_", None)  # no score left over from an earlier fit
+        else:
+            self.cv_score_ = cv_score
         return self
 
-    def _cv_weights(self, demos, times, dt) -> np.ndarray:
+    def _cv_weights(self, demos, times, dt) -> tuple[np.ndarray, float]:
         from itertools import product
 
         from .promp import check_trajectories
@@ -145,8 +154,7 @@ class PooledModel:
             score = float(np.mean(np.maximum(lp[np.arange(len(truth)), truth], np.log(1e-3))))
             if score > best_score:
                 best, best_score = c, score
-        self.cv_score_ = best_score
-        return best
+        return best, best_score
 
     def _check(self) -> None:
         if not hasattr(self, "models_"):

@@ -240,7 +240,8 @@ class ICubCollabEnv(gym.Env):
 
     `reset(options=...)` accepts `target` (index or name), `release_fraction` (in [0, 1]),
     `release_time` (s, >= 0), `full_demo` (a `bool` or numpy bool, None meaning False: the
-    person never lets go; anything else raises `TypeError`) and `style` (a person style name).
+    person never lets go; anything else raises `TypeError`) and `style` (a name of the style
+    table; a style of another task is allowed, e.g. a `slow` person on `FLT`).
     Giving `target` (or `release_fraction`) skips that random draw, so the generator's later
     draws shift and the same seed then gives a different person than without the option: with
     `target`, another start point, style, timing and stopping point; with `release_fraction`
@@ -650,7 +651,8 @@ class ICubCollabEnv(gym.Env):
         Raises
         ------
         ValueError
-            If the action has the wrong shape or contains NaN or inf.
+            If the action has the wrong shape, is not real numbers (strings, complex or
+            objects) or contains NaN or inf.
         gymnasium.error.ResetNeeded
             If no reset has completed yet.
         """
@@ -659,7 +661,10 @@ class ICubCollabEnv(gym.Env):
                 "call reset() before step(): no episode has started (or the last reset failed, "
                 "or the simulation went unstable)"
             )
-        a = np.asarray(action, dtype=np.float64)
+        a = np.asarray(action)
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
+        a = a.astype(np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(
                 f"expected an action of shape {self.action_space.shape}, got {a.shape}"

@@ -238,6 +238,12 @@ def test_bad_inputs_raise_clear_errors():
         env.unwrapped.step(np.array([np.nan, 0.0, 0.0]))
     with pytest.raises(ValueError, match="shape"):
         env.unwrapped.step(np.zeros(4))
+    # strings and complex numbers are not commands (numpy would cast them silently)
+    for bad in (np.array(["1", "0", "0"]), np.array([1 + 2j, 0, 0]), [None, 0.0, 0.0]):
+        with pytest.raises(ValueError, match="real numbers"):
+            env.unwrapped.step(bad)
+    obs, *_ = env.unwrapped.step([1, 0, 0])  # integer lists are numbers
+    assert np.all(np.isfinite(obs))
     with pytest.raises(ValueError, match="bottom"):
         env.reset(options={"target": "sideways"})
     with pytest.raises(ValueError, match="index"):

@@ -43,6 +43,20 @@ def test_cv_weights_come_from_training_folds():
         PooledModel([A, B], weights="magic").fit(demos, times)
 
 
+def test_cv_score_is_set_with_the_fitted_members_only():
+    rng = np.random.default_rng(1)
+    demos, times = dataset(rng, n=6)
+    # a member fit that fails after the weights were chosen leaves the pool unfitted
+    bad = PooledModel([A, dict(n_basis=-1)], weights="cv", n_folds=3)
+    with pytest.raises(ValueError):
+        bad.fit(demos, times)
+    assert not hasattr(bad, "cv_score_") and not hasattr(bad, "models_")
+    # a refit with fixed weights drops the score of the earlier cv fit
+    pool = PooledModel([A, B], weights="cv", n_folds=3).fit(demos, times)
+    pool.weights = [0.5, 0.5]
+    assert not hasattr(pool.fit(demos, times), "cv_score_")
+
+
 def test_pooled_mixture_prediction():
     rng = np.random.default_rng(2)
     demos, times = dataset(rng, n=5)

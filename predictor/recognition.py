@@ -457,14 +457,33 @@ class IntentionModel:
         -------
         self : IntentionModel
         """
-        check_method(self.duration_method)
-        if self.point_estimate not in ("mean", "map"):
-            raise ValueError(f"point_estimate must be 'mean' or 'map', got {self.point_estimate!r}")
+        self._check_hyperparameters()
         if not isinstance(demos, Mapping) or len(demos) == 0:
             raise ValueError(
                 "demos must be a non-empty mapping {task name: list of demonstrations}, "
                 f"got {type(demos).__name__}"
             )
+        if times is not None and (not isinstance(times, Mapping) or not set(demos) <= set(times)):
+            got = f"tasks {sorted(times)}" if isinstance(times, Mapping) else type(times).__name__
+            raise ValueError(f"times must map every task of demos ({sorted(demos)}), got {got}")
+        try:
+            return self._fit(demos, times, dt)
+        except BaseException:
+            # a failed fit leaves the model unfitted, never half fitted
+            for name in _LEARNED:
+                self.__dict__.pop(name, None)
+            raise
+
+    def _check_hyperparameters(self) -> None:
+        """Raise a ValueError naming the first constructor argument ``fit`` cannot use.
+
+        The ProMP arguments (``n_basis``, ``width``, ``layout``, ``prior_strength``) are
+        checked by :class:`~predictor.promp.ProMP`, the noise by :meth:`_check_noise` and the
+        dims by :meth:`_check_dim_params`, once the number of dimensions is known.
+        """
+        check_method(self.duration_method)
+        if self.point_estimate not in ("mean", "map"):
+            raise ValueError(f"point_estimate must be 'mean' or 'map', got {self.point_estimate!r}")
         if not (np.isfinite(self.noise_inflation) and self.noise_inflation > 0):
             raise ValueError(f"noise_inflation must be > 0, got {self.noise_inflation!r}")
         for name in ("noise_time_constant", "onset_threshold", "arrival_threshold"):
@@ -475,9 +494,6 @@ class IntentionModel:
             isinstance(self.max_dwell, int | np.integer) and self.max_dwell >= 0
         ):
             raise ValueError(f"max_dwell must be an integer >= 0 or None, got {self.max_dwell!r}")
-        if times is not None and (not isinstance(times, Mapping) or not set(demos) <= set(times)):
-            got = f"tasks {sorted(times)}" if isinstance(times, Mapping) else type(times).__name__
-            raise ValueError(f"times must map every task of demos ({sorted(demos)}), got {got}")
         if not (isinstance(self.n_durations, int | np.integer) and self.n_durations >= 2):
             raise ValueError(f"n_durations must be an integer >= 2, got {self.n_durations!r}")
         if self.onset_offsets is not None:
@@ -495,13 +511,11 @@ class IntentionModel:
             raise ValueError(
                 f"min_component_demos must be an integer >= 2, got {self.min_component_demos!r}"
             )
-        try:
-            return self._fit(demos, times, dt)
-        except BaseException:
-            # a failed fit leaves the model unfitted, never half fitted
-            for name in _LEARNED:
-                self.__dict__.pop(name, None)
-            raise
+        for name in ("onset_prior", "relative_to_start", "onset_evidence", "survival_evidence"):
+            value = getattr(self, name)
+            if not isinstance(value, bool | np.bool_):
+                # a truthy string such as "no" would silently turn the option on
+                raise ValueError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
 
     def _fit(self, demos, times, dt) -> IntentionModel:
         self.__dict__.pop("_known_duration", None)  # a refitted told copy is a model again

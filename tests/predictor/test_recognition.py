@@ -103,6 +103,11 @@ def test_bad_observations():
         ({"max_dwell": -1}, "max_dwell must be an integer"),
         ({"point_estimate": "median"}, "point_estimate must be 'mean' or 'map', got 'median'"),
         ({"noise_inflation": 0.0}, "noise_inflation must be > 0, got 0.0"),
+        # a truthy string would silently turn the option on
+        ({"relative_to_start": "no"}, "relative_to_start must be a bool, got str 'no'"),
+        ({"onset_prior": 1}, "onset_prior must be a bool, got int 1"),
+        ({"onset_evidence": "false"}, "onset_evidence must be a bool"),
+        ({"survival_evidence": None}, "survival_evidence must be a bool, got NoneType"),
     ],
 )
 def test_bad_hyperparameters_are_refused_at_fit(params, match):

@@ -117,7 +117,9 @@ class IntentionPredictor:
                 f"dims must be distinct indices in [0, {model.n_dims_}), got {self.dims}"
             )
         self.method = None if method is None else check_method(method)
-        self.sticky = sticky
+        if not isinstance(sticky, bool | np.bool_):
+            raise ValueError(f"sticky must be a bool, got {type(sticky).__name__} {sticky!r}")
+        self.sticky = bool(sticky)
         self.temperature = _check_temperature(temperature)
         od = model._onset_dims(model.n_dims_)
         self._onset_cols = [self.dims.index(d) for d in od if d in self.dims]

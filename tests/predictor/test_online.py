@@ -68,5 +68,7 @@ def test_online_bad_input(model):
         online.update(0.1, [np.nan, 0.0, 0.0])
     with pytest.raises(ValueError, match="threshold"):
         IntentionPredictor(model, threshold=1.5)
+    with pytest.raises(ValueError, match="sticky must be a bool, got str 'no'"):
+        IntentionPredictor(model, sticky="no")  # truthy: it would have stuck
     with pytest.raises(TypeError, match="fitted IntentionModel, got ProMP"):
         IntentionPredictor(model.promps_[model.tasks_[0]])

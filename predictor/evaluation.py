@@ -142,12 +142,13 @@ def parse_number_list(
     Returns
     -------
     list of float
-        The numbers (at least one unless ``allow_empty``).
+        The numbers (at least one unless ``allow_empty``), all distinct.
 
     Raises
     ------
     ValueError
-        Naming the option, the expected range and the value given.
+        Naming the option, the expected range and the value given; or a number given twice
+        (it would count the same episodes or tests twice under one label).
     """
     try:
         vals = [float(x) for x in text.split(",") if x.strip()]
@@ -159,6 +160,9 @@ def parse_number_list(
         not np.isfinite(v) or below(v) or v > high for v in vals
     ):
         raise ValueError(f"{option} needs numbers in {span}, got {text!r}")
+    twice = sorted({v for v in vals if vals.count(v) > 1})
+    if twice:
+        raise ValueError(f"{option} needs distinct numbers, got {twice} more than once in {text!r}")
     return vals
 
 
@@ -343,6 +347,9 @@ def evaluate(
     for r in releases:
         if not 0.0 <= float(r) <= 1.0:
             raise ValueError(f"release fractions must be in [0, 1], got {r}")
+    if len({float(r) for r in releases}) != len(releases):
+        # summarise() would pool the repeated fraction's (identical) episodes into one row
+        raise ValueError(f"release fractions must be distinct, got {list(releases)}")
     n_targets = len(task_spec(env).target_names)
     jobs = [(name, r, j) for r in releases for j in range(episodes) for name in agents]
     it: Iterable = jobs
@@ -544,7 +551,7 @@ def make_agent(
     model: Any = None,
     agent_kwargs: dict[str, Any] | None = None,
     rl_path: str | None = None,
-    rl_algo: str = "PPO",
+    rl_algo: str | None = None,
 ) -> Any:
     """Build an agent by name for an ``icub_collab_env`` env.
 
@@ -564,8 +571,9 @@ def make_agent(
     rl_path : str, optional
         For ``rl``: a run folder saved by ``scripts/train_rl.py`` or its ``model.zip``
         (loaded with :func:`icub_collab_env.rl.load_policy`).
-    rl_algo : str
-        SB3 algorithm class name for ``rl``.
+    rl_algo : str, optional
+        For ``rl``: the run's algo name or SB3 class name, checked against its
+        ``config.json`` (None: taken from it).
 
     Returns
     -------
@@ -575,7 +583,8 @@ def make_agent(
     Raises
     ------
     ValueError
-        For an unknown name or a missing model.
+        For an unknown name, a missing model, a model whose tasks are not the env's
+        targets, or an RL run trained on another env.
     """
     from .agent import ObsLayout, ProMPAgent
     from .references import (
@@ -595,6 +604,14 @@ def make_agent(
     if name in ("promp", "promp_true_duration"):
         if model is None:
             raise ValueError(f"agent {name!r} needs a fitted model (--model MODEL)")
+        targets = list(task_spec(env).target_names)
+        tasks = list(getattr(model, "tasks_", []))
+        if sorted(tasks) != sorted(targets):
+            env_id = env.spec.id if env.spec is not None else type(u).__name__
+            raise ValueError(
+                f"agent {name!r}: the model's tasks {tasks} are not the targets of {env_id} "
+                f"{targets} (a model fitted on another task layout)"
+            )
         kw.setdefault("max_hand_rot_speed", float(u.max_hand_rot_speed))
         if name == "promp_true_duration":
             return ProMPTrueDurationAgent(model, **kw)
@@ -620,7 +637,8 @@ def make_agent(
         # rebuilds both from the raw observations that the loop passes to ``predict``.
         from icub_collab_env.rl import load_policy
 
-        return load_policy(rl_path, rl_algo)
+        # refuses a policy trained on another env (its config.json names the env)
+        return load_policy(rl_path, rl_algo, env_id=None if env.spec is None else env.spec.id)
     raise ValueError(f"unknown agent {name!r}; expected one of {AGENTS}")
 
 
@@ -643,14 +661,20 @@ def load_config(path: str | None, env_id: str) -> dict[str, Any]:
     Raises
     ------
     ValueError
-        If the file has no section for ``env_id``.
+        If the file is missing or has no section for ``env_id``.
     """
     cfg: dict[str, Any] = {}
     if path is not None:
         import yaml
 
-        with open(path) as fh:
-            data = yaml.safe_load(fh) or {}
+        try:
+            with open(path) as fh:
+                data = yaml.safe_load(fh) or {}
+        except OSError as exc:
+            raise ValueError(
+                f"expected a YAML config file keyed by env id, could not read {path} "
+                f"({type(exc).__name__})"
+            ) from exc
         if env_id not in data:
             known = [k for k in data if "/" in k]
             raise ValueError(f"{path} has no section for {env_id!r}; sections: {known}")
@@ -681,7 +705,7 @@ def recognise_recordings(
     dataset : dict of str to sequence of predictor.io.Recording
         Recordings per task (``predictor.io.load_dataset``).
     fractions : sequence of float
-        Observed fractions in (0, 1).
+        Observed fractions in (0, 1), distinct.
     features : sequence of str
         Model dimensions (``position`` and optionally ``wrench``).
 
@@ -690,10 +714,21 @@ def recognise_recordings(
     list of dict
         Per fraction: ``observed``, ``n_tests``, ``recognition_pct``, ``endpoint_median_mm``
         and ``recognition_by_task_pct``.
+
+    Raises
+    ------
+    ValueError
+        For tasks the model does not know, or fractions outside (0, 1) or repeated.
     """
     missing = [k for k in dataset if k not in model.tasks_]
     if missing:
         raise ValueError(f"tasks {missing} are not among the model's tasks {model.tasks_}")
+    bad = [f for f in fractions if not 0.0 < float(f) < 1.0]
+    if bad or len({float(f) for f in fractions}) != len(fractions):
+        # 0 observes a 2-sample stub, 1 leaves nothing to predict (no test: empty rows)
+        raise ValueError(
+            f"observed fractions must be distinct and in (0, 1), got {list(fractions)}"
+        )
     rows = []
     for frac in fractions:
         hits, ends, by_task = [], [], {}

@@ -6,7 +6,10 @@ the same rows. This compares the row lists written by ``evaluate.py``, ``seed_ev
 the transfer check: rows are matched by their identity keys (env, agent, release, dataset,
 method, protocol, observed) and every other field must be equal, except the timings
 (latencies, milliseconds per prediction), which depend on the machine's load, and the model
-path (a re-run into a scratch folder names another one). Exit status 1 when a file differs.
+path (a re-run into a scratch folder names another one). Rows that share their identity keys
+are matched in the order of the files. A committed file that is not a row list is skipped; a
+regenerated file that is not one (e.g. truncated) when the committed one is counts as a
+difference. Exit status 1 when a file differs.
 
 Example::
 
@@ -48,12 +51,18 @@ def _label(key: tuple) -> str:
 
 
 def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
-    """List the differences between two row lists (empty when they agree), one line each."""
-    by_key = {_key(r): r for r in new}
+    """List the differences between two row lists (empty when they agree), one line each.
+
+    Rows are matched by their identity keys; rows sharing them, in the order of the files.
+    """
+    by_key: dict[tuple, list[dict]] = {}
+    for r in new:
+        by_key.setdefault(_key(r), []).append(r)
     diffs = []
     for row in old:
         k = _key(row)
-        other = by_key.pop(k, None)
+        same = by_key.get(k)
+        other = same.pop(0) if same else None
         label = _label(k)
         if other is None:
             diffs.append(f"row {label}: missing from the new file")
@@ -63,7 +72,7 @@ def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
                 continue
             if other.get(field) != value:
                 diffs.append(f"row {label}: {field} {value!r} -> {other.get(field)!r}")
-    diffs += [f"row {_label(k)}: only in the new file" for k in by_key]
+    diffs += [f"row {_label(k)}: only in the new file" for k, rs in by_key.items() for _ in rs]
     return diffs
 
 
@@ -103,10 +112,17 @@ def main(argv: list[str] | None = None) -> int:
     failed = 0
     for old, new in todo:
         try:
-            diffs = compare_rows(_rows(old), _rows(new))
+            old_rows = _rows(old)
         except ValueError as exc:
             print(f"{old.name}: skipped ({exc})")
             continue
+        try:
+            new_rows = _rows(new)
+        except ValueError as exc:  # the committed file has rows: the re-run must have them too
+            print(f"{old.name}: the regenerated file is not a row list ({exc})")
+            failed += 1
+            continue
+        diffs = compare_rows(old_rows, new_rows)
         print(f"{old.name}: {'identical' if not diffs else f'{len(diffs)} differences'}")
         for d in diffs:
             print(f"  {d}")

@@ -16,6 +16,11 @@ reads (one sub-folder per target, k counted per target):
 - ``<out>/index.csv``: i, target, k, style, seed, samples;
 - ``<out>/run.json``: the command's arguments, env id, seed and wrench.
 
+Collecting into a folder that holds an earlier collection (its ``run.json`` and
+``index.csv``) first removes the files that collection wrote, so that no stale record of
+another run is fitted with the new ones; a folder holding recordings that this script did not
+write is refused.
+
 The episodes are run by ``icub_collab_env.faithfulness.simulate_demos``: the targets one after
 the other, ``--per-task`` demonstrations each, episode i with seed ``seed + i``.
 
@@ -73,6 +78,44 @@ def check_per_task(per_task: int) -> None:
         )
 
 
+def clear_previous(out: Path) -> None:
+    """Remove an earlier collection's files from ``out``; refuse recordings of anything else.
+
+    ``fit_promps.py`` reads every ``record*.txt`` below the folder, so records left by an
+    earlier, larger collection (or of another env) would be fitted with the new ones while
+    ``run.json`` names only the new seed.
+    """
+    records = sorted(out.rglob("record*.txt")) if out.is_dir() else []
+    marks = [out / n for n in ("run.json", "index.csv", "demos.npz") if (out / n).exists()]
+    if not records and not marks:
+        return
+    run, index = out / "run.json", out / "index.csv"
+    ours = False
+    if run.is_file() and index.is_file():
+        try:
+            ours = json.loads(run.read_text()).get("script") == "collect_demos.py"
+        except (ValueError, AttributeError):
+            ours = False
+    listed: set[Path] = set()
+    if ours:
+        with open(index, newline="") as fh:
+            listed = {out / r["target"] / f"record{r['k']}.txt" for r in csv.DictReader(fh)}
+    foreign = [p for p in records if p not in listed]
+    if not ours or foreign:
+        example = (foreign or records or marks)[0]
+        raise ValueError(
+            f"--out {out} already holds files that are not an earlier collect_demos.py run "
+            f"(e.g. {example}); expected an empty or new folder, or one written by this script"
+        )
+    for p in listed:
+        p.unlink(missing_ok=True)
+    for p in marks:
+        p.unlink()
+    for sub in out.iterdir():
+        if sub.is_dir() and not any(sub.iterdir()):
+            sub.rmdir()
+
+
 def collect(
     env_id: str,
     per_task: int,
@@ -90,9 +133,12 @@ def collect(
         raise ValueError(f"wrench must be one of {sorted(WRENCH_SOURCES)}, got {wrench!r}")
     check_per_task(per_task)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out expects a folder, got the file {out}")
+    clear_previous(out)
     t0 = time.perf_counter()
     demos = simulate_demos(env_id, per_task, seed=seed, progress=progress)
+    out.mkdir(parents=True, exist_ok=True)
     counts: dict[str, int] = {}
     rows, arrays = [], {}
     for i, d in enumerate(demos):

@@ -79,16 +79,28 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=Path("results/figures"))
     args = ap.parse_args(argv)
     task, _, index = args.test.partition(":")
+    if not task or not (index or "0").isdigit():
+        ap.error(f"--test expects TASK:INDEX with a non-negative integer index, got {args.test!r}")
+    rows = []
+    if args.accuracy:  # read before any figure is drawn or written
+        keep = set(args.methods.split(","))
+        try:
+            rows = [
+                r for f in args.accuracy for r in json.loads(f.read_text()) if r["method"] in keep
+            ]
+        except (OSError, ValueError, TypeError, KeyError) as exc:
+            ap.error(f"--accuracy expects JSON files of seed_eval.py rows: {exc}")
+        if not rows:
+            ap.error(f"no rows of the methods {sorted(keep)} in {args.accuracy}")
+    try:
+        fig = prediction_figure(args.data, task, int(index or 0), args.observed)
+    except ValueError as exc:
+        ap.error(str(exc))
     args.out.mkdir(parents=True, exist_ok=True)
-    fig = prediction_figure(args.data, task, int(index or 0), args.observed)
     path = args.out / f"predictor_{args.data.name}_prediction.png"
     fig.savefig(path, dpi=110)
     print(f"wrote {path}")
-    if args.accuracy:
-        keep = set(args.methods.split(","))
-        rows = [r for f in args.accuracy for r in json.loads(f.read_text()) if r["method"] in keep]
-        if not rows:
-            raise ValueError(f"no rows of the methods {sorted(keep)} in {args.accuracy}")
+    if rows:
         fig = plot_accuracy(rows, rows[0]["dataset"], "fraction")
         path = args.out / f"predictor_{rows[0]['dataset']}_accuracy.png"
         fig.savefig(path, dpi=110)

@@ -41,7 +41,10 @@ import collect_demos
 import evaluate as evaluate_script
 import fit_promps
 
+from icub_collab_env import ALL_ENV_IDS
+from icub_collab_env.tasks import TASKS
 from predictor.evaluation import (
+    load_config,
     make_env,
     markdown_table,
     results_to_dicts,
@@ -51,6 +54,13 @@ from predictor.evaluation import (
 
 #: Offset between the demonstration seeds and the evaluation seeds.
 EVAL_SEED_OFFSET = 10_000
+
+
+def config_task(env_id: str) -> str:
+    """Task name (a key of ``icub_collab_env.tasks.TASKS``) of a registered env id."""
+    return {e: task for e, task, _ in ALL_ENV_IDS}[env_id]
+
+
 #: Colours of the agents in the figures.
 COLOURS = {
     "promp": "tab:blue",
@@ -305,10 +315,25 @@ def main(argv: list[str] | None = None) -> dict:
     try:
         env_id = collect_demos.resolve_env(args.env)
         agents = evaluate_script.parse_agents(args.agent)
+        if "rl" in agents:
+            raise ValueError(
+                "--agent rl is not part of the pipeline (it trains no RL policy): evaluate a "
+                "train_rl.py run with evaluate.py --agent rl --model RUN_FOLDER"
+            )
         releases = evaluate_script.parse_releases(args.release)
         if args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
         collect_demos.check_per_task(args.per_task)
+        config = load_config(args.config, env_id)
+        if args.out.exists() and not args.out.is_dir():
+            raise ValueError(f"--out expects a folder, got the file {args.out}")
+        n_targets = len(TASKS[config_task(env_id)].target_names)
+        if args.per_task * n_targets > EVAL_SEED_OFFSET:
+            raise ValueError(
+                f"--per-task {args.per_task} x {n_targets} targets needs more than the "
+                f"{EVAL_SEED_OFFSET} demonstration seeds below the evaluation seeds "
+                f"(seed + {EVAL_SEED_OFFSET} on): at most {EVAL_SEED_OFFSET // n_targets}"
+            )
     except ValueError as exc:
         ap.error(str(exc))
     out: Path = args.out
@@ -353,7 +378,7 @@ def main(argv: list[str] | None = None) -> dict:
         print("[4/4] figures")
         figures.append(plot_vs_release(rows, out / "success_goal_error_vs_release.png"))
         if "promp" in agents:
-            from predictor.evaluation import load_config, make_agent
+            from predictor.evaluation import make_agent
             from predictor.serialization import load_model
 
             model = load_model(model_path)
@@ -383,6 +408,8 @@ def main(argv: list[str] | None = None) -> dict:
         "agents": agents,
         "seed": args.seed,
         "eval_seed": eval_seed,
+        "config_file": str(args.config),
+        "config": config,
         "timings_s": {k: round(v, 2) for k, v in timings.items()},
         "figures": [str(f) for f in figures],
         "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -192,7 +193,7 @@ def predict(model, t, y, mixture: bool):
 def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
     tasks = list(data)
     items = [(k, i) for k in tasks for i in range(len(data[k]))]
-    if limit:
+    if limit and limit < len(items):  # a limit of at least every test evaluates them all
         rng = np.random.default_rng(0)
         items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
     acc, skipped = {}, {}
@@ -311,20 +312,37 @@ def main(argv=None):
         ap.error(f"--inner-folds must be >= 2, got {args.inner_folds}")
     if args.limit is not None and args.limit < 1:
         ap.error(f"--limit must be >= 1, got {args.limit}")
-    methods = [m for m in args.methods.split(",") if m]
+    if not observed and not windows:
+        ap.error("--observed and --window-s are both empty: no protocol to evaluate")
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     for m in methods:
         if m not in METHODS:
             ap.error(f"unknown method {m!r}; valid methods are {METHODS}")
+    if not methods:
+        ap.error(f"--methods needs at least one method from {METHODS}")
+    twice = sorted({m for m in methods if methods.count(m) > 1})
+    if twice:
+        ap.error(f"--methods lists {twice} more than once (its tests would be counted twice)")
+    folders = [Path(f.strip()) for f in args.data.split(",") if f.strip()]
+    names = [f.name for f in folders]
+    if not folders or len(set(names)) != len(names):
+        # rows are labelled by the folder's name
+        ap.error(f"--data needs folders with distinct names, got {args.data!r}")
+    if args.hyper_from is not None and not args.hyper_from.is_dir():
+        ap.error(f"--hyper-from expects a folder of recordings, got {args.hyper_from}")
+    try:  # every dataset is read before any work
+        datasets = {f.name: dict(load_dataset(f)) for f in folders}
+    except ValueError as exc:
+        ap.error(str(exc))
     INNER_FOLDS = args.inner_folds
     if args.hyper_from is not None:
         HYPER_SOURCE = tune_hyperparameters(args.hyper_from)
         print(HYPER_SOURCE)
+    t_start = time.perf_counter()
     rows = []
-    for folder in args.data.split(","):
-        folder = Path(folder)
-        data = dict(load_dataset(folder))
+    for name, data in datasets.items():
         rows += evaluate(
-            folder.name, data, methods, observed, windows, args.limit, args.prediction == "mixture"
+            name, data, methods, observed, windows, args.limit, args.prediction == "mixture"
         )
     cols = ("obs", "n", "rec%", "rmse", "med", "end", "dur%", "ms")
     hdr = f"{'dataset':8s} {'method':9s} {'protocol':8s} " + " ".join(f"{c:>6s}" for c in cols)
@@ -356,7 +374,28 @@ def main(argv=None):
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(rows, indent=1))
-        print(f"wrote {len(rows)} rows to {args.json}")
+        meta = {
+            "script": "seed_eval.py",
+            "argv": sys.argv if argv is None else ["seed_eval.py", *argv],
+            "data": [str(f) for f in folders],
+            "methods": methods,
+            "observed": observed,
+            "window_s": windows,
+            "prediction": args.prediction,
+            "limit": args.limit,
+            "limit_seed": 0,
+            "inner_folds": INNER_FOLDS,
+            "hyper_from": None if args.hyper_from is None else str(args.hyper_from),
+            "hyperparameters": HYPER_SOURCE,
+            "onset_params": BEST_CANDIDATES[0],
+            "start_params": BEST_CANDIDATES[1],
+            "paper_params": PAPER,
+            "wall_s": round(time.perf_counter() - t_start, 2),
+        }
+        Path(f"{args.json.with_suffix('')}.config.json").write_text(
+            json.dumps(meta, indent=1, default=str) + "\n"
+        )
+        print(f"wrote {len(rows)} rows to {args.json} (configuration: .config.json beside it)")
 
 
 if __name__ == "__main__":

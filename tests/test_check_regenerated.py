@@ -53,3 +53,31 @@ def test_bad_arguments(tmp_path):
     assert exc.value.code == 2
     with pytest.raises(ValueError, match="expected a JSON list of row objects, got dict"):
         check._rows(write(tmp_path / "b.json", {"rows": []}))
+
+
+def test_a_truncated_regenerated_file_fails(tmp_path, capsys):
+    """It was 'skipped' with exit status 0: a half-written re-run passed the check."""
+    old_f = write(tmp_path / "old.json", [ROW])
+    new_f = tmp_path / "new.json"
+    new_f.write_text(json.dumps([ROW])[:25])
+    assert check.main([str(old_f), str(new_f)]) == 1
+    assert "not a row list" in capsys.readouterr().out
+    # a committed file that is not a row list is still skipped
+    cfg = write(tmp_path / "cfg.json", {"argv": []})
+    assert check.main([str(cfg), str(new_f)]) == 0
+
+
+def test_rows_sharing_their_identity_keys_are_matched_in_order(tmp_path):
+    """Such a file (docs/results/predictor/recorded_rest.json) differed from itself."""
+    rows = [{"dataset": "heights", "task": t, "n": n} for t, n in (("bottom", 40), ("top", 42))]
+    assert check.compare_rows(rows, rows) == []
+    f = write(tmp_path / "rest.json", rows)
+    assert check.main([str(f), str(f)]) == 0
+    # a repeated row of the regenerated file no longer hides behind the one that matches
+    dup = [dict(ROW, success_pct=70.0), ROW]
+    diffs = check.compare_rows([ROW], dup)
+    assert diffs == [
+        "row env=E, agent=promp, release=0.3: success_pct 80.0 -> 70.0",
+        "row env=E, agent=promp, release=0.3: only in the new file",
+    ]
+    assert len(check.compare_rows([ROW], [ROW, ROW])) == 1

@@ -129,12 +129,12 @@ def test_evaluate_script_json_schema(tmp_path):
     out = tmp_path / "eval.json"
     cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--env", "heights", "--agent"]
     cmd += ["promp,hold,oracle", "--model", str(model), "--episodes", "2", "--release", "0.4"]
-    cmd += ["--seed", "7", "--json", str(out), "--no-progress"]
+    cmd += ["--seed", "20", "--json", str(out), "--no-progress"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     rows = json.loads(out.read_text())
     check_rows(rows, ["promp", "hold", "oracle"], [0.4], 2)
     meta = json.loads((tmp_path / "eval.config.json").read_text())
-    assert meta["seed"] == 7 and meta["episodes"] == 2
+    assert meta["seed"] == 20 and meta["episodes"] == 2
     assert "icub_collab_env/Heights-v3" in meta["config"]  # short names: the latest version
     eps = json.loads((tmp_path / "eval.episodes.json").read_text())
     assert len(eps) == 6 and {"seed", "target", "success", "goal_error_m"} <= set(eps[0])
@@ -217,6 +217,9 @@ def test_pipeline_tiny(tmp_path):
     meta = json.loads((out / "pipeline.json").read_text())
     assert meta["seed"] == 0 and meta["eval_seed"] == 10_000
     assert str(out.resolve()) in stdout
+    # the resolved configuration is saved with the results (the YAML may change later)
+    assert meta["config"]["agent"] and meta["config"]["model"]
+    assert meta["config_file"].endswith("promp.yaml")
 
 
 @pytest.mark.slow

@@ -51,3 +51,51 @@ def test_bad_arguments_stop_before_any_work(tmp_path, capsys):
             seed_eval.main(["--data", str(tmp_path / "none"), *argv])
         assert exc.value.code == 2
         assert match in capsys.readouterr().err
+
+
+def write_dataset(folder, rng, n=4):
+    """Synthetic recordings on disk, one sub-folder per task (the seed-data layout)."""
+    from icub_collab_env.records import write_record
+
+    for k, recs in recordings(rng, n).items():
+        (folder / k).mkdir(parents=True)
+        for j, r in enumerate(recs, 1):
+            write_record(folder / k / f"record{j}.txt", r.time, r.position, r.wrench)
+    return folder
+
+
+def test_repeated_values_missing_folders_and_empty_protocols_stop_before_any_work(tmp_path, capsys):
+    """Repeated methods or fractions doubled n_tests; a missing 2nd folder failed after the 1st."""
+    import pytest
+
+    data = write_dataset(tmp_path / "synth", np.random.default_rng(0))
+    for argv, match in [
+        (["--methods", "onset,onset"], "--methods lists ['onset'] more than once"),
+        (["--methods", ","], "--methods needs at least one"),
+        (["--observed", "0.3,0.3"], "--observed needs distinct numbers"),
+        (["--observed", "", "--window-s", ""], "no protocol to evaluate"),
+        (["--data", f"{data},{tmp_path / 'none'}"], "missing path"),
+        (["--data", f"{data},{data}"], "distinct names"),
+        (["--hyper-from", str(tmp_path / "none")], "--hyper-from expects a folder"),
+    ]:
+        with pytest.raises(SystemExit) as exc:
+            seed_eval.main(["--data", str(data), "--methods", "onset", *argv])
+        assert exc.value.code == 2, argv
+        err = capsys.readouterr()
+        assert match in err.err, (argv, err.err)
+        assert "leave-one-out" not in err.err  # no test was run
+
+
+def test_a_limit_above_the_number_of_tests_and_the_saved_configuration(tmp_path):
+    """--limit 1000 on 12 tests crashed (numpy choice without replacement)."""
+    import json
+
+    data = write_dataset(tmp_path / "synth", np.random.default_rng(0))
+    out = tmp_path / "rows.json"
+    argv = ["--data", str(data), "--methods", "onset", "--observed", "0.3", "--window-s", ""]
+    seed_eval.main([*argv, "--limit", "1000", "--json", str(out)])
+    rows = json.loads(out.read_text())
+    assert [r["n_tests"] for r in rows] == [12]
+    meta = json.loads((tmp_path / "rows.config.json").read_text())
+    assert meta["methods"] == ["onset"] and meta["observed"] == [0.3] and meta["limit"] == 1000
+    assert meta["data"] == [str(data)] and meta["onset_params"]["n_basis"] == 12

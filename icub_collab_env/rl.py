@@ -319,7 +319,18 @@ class RLPolicy:
             space = self.model.observation_space
             out = goal_observation(obs, self._goal, space)
         else:
-            out = np.asarray(obs, dtype=np.float32)
+            # As in training: the raw observation in the dtype of the env's space (float64),
+            # normalised before the policy casts it to float32.
+            out = np.asarray(obs, dtype=self.model.observation_space.dtype)
+        space = self.model.observation_space
+        got = out["observation"].shape if isinstance(out, dict) else out.shape
+        want = space["observation"].shape if isinstance(out, dict) else space.shape
+        if got != want:
+            raise ValueError(
+                f"the {self.name} policy was trained on observations of shape {want} "
+                f"({self.variant} variant), got {got} from a raw observation of shape "
+                f"{np.shape(obs)}: is it evaluated on another env than it was trained on?"
+            )
         if isinstance(out, dict):
             out = {k: v[None] for k, v in out.items()}
         else:
@@ -364,12 +375,36 @@ class RLPolicy:
 
 def _run_files(path: str | Path) -> tuple[Path, Path, Path]:
     p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(
+            f"no run folder or SB3 model at {p}: expected a run folder of scripts/train_rl.py "
+            "or its model.zip"
+        )
     run = p if p.is_dir() else p.parent
     model = p if p.is_file() else run / "model.zip"
     return run, model, run / "config.json"
 
 
-def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
+def run_env_kwargs(path: str | Path) -> dict[str, Any]:
+    """Return the env arguments a run of ``scripts/train_rl.py`` was trained with.
+
+    Parameters
+    ----------
+    path : str or Path
+        Run folder or its ``model.zip``.
+
+    Returns
+    -------
+    dict
+        The ``env_kwargs`` of the run's hyperparameters (``config.json``); empty when the
+        run has none (every committed run) or no ``config.json``.
+    """
+    cfg_path = _run_files(path)[2]
+    cfg = json.loads(cfg_path.read_text()) if cfg_path.is_file() else {}
+    return dict((cfg.get("hyperparams") or {}).get("env_kwargs") or {})
+
+
+def load_policy(path: str | Path, algo: str | None = None, env_id: str | None = None) -> RLPolicy:
     """Load a run saved by ``scripts/train_rl.py`` as an :class:`RLPolicy`.
 
     Parameters
@@ -381,6 +416,9 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
         Algo name (a key of :data:`ALGOS`) when ``config.json`` is absent; otherwise it must
         be the config's algo name or its class name (``"PPO"`` for ``ppo_nohist``), so that
         ``scripts/evaluate.py --agent rl --model RUN --algo PPO`` works.
+    env_id : str, optional
+        The env the policy will act in; it must be the config's ``env`` (a policy trained on
+        one env is not evaluated on another, other versions included).
 
     Returns
     -------
@@ -389,9 +427,11 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
     Raises
     ------
     FileNotFoundError
-        If the model file is missing.
+        If the path or the model file is missing.
     ValueError
-        If the algo is unknown or disagrees with the config.
+        If the algo is unknown or disagrees with the config, if ``env_id`` is not the env the
+        run was trained on, or if the run folder holds a ``vecnormalize.pkl`` although its
+        config trained without normalisation (a stale file of another run).
     """
     run, model_path, cfg_path = _run_files(path)
     if not model_path.is_file():
@@ -405,6 +445,11 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
         raise ValueError(
             f"algo {algo!r} disagrees with {cfg_path} (algo {name!r}, class {spec.cls})"
         )
+    if env_id is not None and "env" in cfg and cfg["env"] != env_id:
+        raise ValueError(
+            f"the run {run} was trained on {cfg['env']!r} ({cfg_path}), not on {env_id!r}: "
+            "evaluate it on the env it was trained on"
+        )
     load_kw: dict[str, Any] = {}
     if spec.her:
         # HerReplayBuffer needs an env at load time (a small buffer: nothing is trained).
@@ -412,13 +457,18 @@ def load_policy(path: str | Path, algo: str | None = None) -> RLPolicy:
 
         import icub_collab_env  # noqa: F401  (registers the ids)
 
-        env_id = cfg.get("env", "icub_collab_env/Heights-v0")
+        her_env = cfg.get("env", env_id or "icub_collab_env/Heights-v0")
         wkw = cfg.get("wrapper_kwargs")
-        load_kw["env"] = DummyVecEnv([lambda: wrap_env(gym.make(env_id), "goal", wkw)])
+        load_kw["env"] = DummyVecEnv([lambda: wrap_env(gym.make(her_env), "goal", wkw)])
         load_kw["custom_objects"] = {"buffer_size": 2000}
     model = algo_class(name).load(str(model_path), device="cpu", **load_kw)
     vn = None
     vn_path = run / "vecnormalize.pkl"
+    if vn_path.is_file() and "hyperparams" in cfg and not cfg["hyperparams"].get("normalize"):
+        raise ValueError(
+            f"{vn_path} is stale: {cfg_path} trained without normalisation (normalize: "
+            f"{cfg['hyperparams'].get('normalize')!r}); delete the file or retrain"
+        )
     if vn_path.is_file():
         with open(vn_path, "rb") as fh:
             vn = pickle.load(fh)
@@ -440,7 +490,9 @@ def evaluate_run(
     """Evaluate a saved run with the evaluation loop of the ProMP agent.
 
     Same episodes as ``scripts/evaluate.py`` (episode j aims at target ``j mod K`` with seed
-    ``seed + j``, at every release fraction), deterministic actions, a separate env.
+    ``seed + j``, at every release fraction), deterministic actions, a separate env made with
+    the ``env_kwargs`` the run was trained with (from its ``config.json``; none for the
+    committed runs).
 
     Parameters
     ----------
@@ -465,12 +517,18 @@ def evaluate_run(
     -------
     list of dict
         Summary rows of ``predictor.evaluation.summarise``.
+
+    Raises
+    ------
+    ValueError
+        If the run was trained on another env than ``env_id`` (:func:`load_policy`).
     """
     from predictor.evaluation import evaluate, make_env, results_to_dicts, summarise
 
-    policy = load_policy(path)
+    policy = load_policy(path, env_id=env_id)
     agent = name or policy.name
-    env = make_env(env_id)
+    env_kwargs = run_env_kwargs(path)
+    env = make_env(env_id, **env_kwargs)
     t0 = time.perf_counter()
     results = evaluate(env, {agent: policy}, list(releases), episodes, seed=seed, progress=progress)
     wall = time.perf_counter() - t0
@@ -485,6 +543,7 @@ def evaluate_run(
             "function": "icub_collab_env.rl.evaluate_run",
             "model": str(path),
             "env": env_id,
+            "env_kwargs": env_kwargs,
             "agent": agent,
             "episodes": episodes,
             "releases": list(releases),

@@ -62,8 +62,34 @@ COLOURS = {
 }
 
 
-def load_rl(results: Path, env: str) -> dict[str, list[dict[str, Any]]]:
-    """Load the evaluated runs per algo (``config``, ``rows`` and ``dir`` of every seed)."""
+def _check_run(run: Path, algo: str, env: str, config: dict, rows: list, eval_seed: Any) -> None:
+    """Refuse a run whose files disagree with the folder it sits in or with the ProMP episodes."""
+    want = algo.split("@")[0]
+    if config.get("algo", want) != want:
+        raise ValueError(f"{run}/config.json is a run of {config['algo']!r}, expected {want!r}")
+    if config.get("env", env) != env:
+        raise ValueError(f"{run}/config.json was trained on {config['env']!r}, expected {env!r}")
+    envs = {r.get("env", env) for r in rows}
+    if envs != {env}:
+        raise ValueError(f"{run}/eval.json has rows of {sorted(envs)}, expected {env!r}")
+    meta = run / "eval.config.json"
+    seed = json.loads(meta.read_text()).get("seed") if meta.is_file() else None
+    if eval_seed is not None and seed is not None and seed != eval_seed:
+        raise ValueError(
+            f"{meta} evaluated episodes from seed {seed}, the ProMP agent's from seed "
+            f"{eval_seed}: not the same episodes"
+        )
+
+
+def load_rl(
+    results: Path, env: str, eval_seed: int | None = None
+) -> dict[str, list[dict[str, Any]]]:
+    """Load the evaluated runs per algo (``config``, ``rows`` and ``dir`` of every seed).
+
+    A run whose config names another algo or env than its folder, whose rows are of another
+    env, or whose ``eval.config.json`` seed is not ``eval_seed`` (the ProMP evaluation's)
+    raises ``ValueError``.
+    """
     out: dict[str, list[dict[str, Any]]] = {}
     base = results / env.split("/")[-1]
     # <algo>/ holds the main budget; <algo>@<steps>/ a budget check of the same method.
@@ -73,9 +99,9 @@ def load_rl(results: Path, env: str) -> dict[str, list[dict[str, Any]]]:
             cfg, ev = run / "config.json", run / "eval.json"
             if cfg.is_file() and ev.is_file():
                 rows = json.loads(ev.read_text())
-                out.setdefault(algo, []).append(
-                    {"config": json.loads(cfg.read_text()), "rows": rows, "dir": run}
-                )
+                config = json.loads(cfg.read_text())
+                _check_run(run, algo, env, config, rows, eval_seed)
+                out.setdefault(algo, []).append({"config": config, "rows": rows, "dir": run})
     return out
 
 
@@ -185,9 +211,12 @@ def markdown(
             f"{promp_cost.get('demo_seed', '?')}`, then `fit_promps.py`).",
             "",
         ]
-    n_eps = {r["agent"]: r["episodes"] for r in promp_rows}
+    n_eps: dict[str, Any] = {}
+    for r in promp_rows:
+        n_eps.setdefault(r["agent"], set()).add(r["episodes"])
     for algo, runs in rl.items():
-        n_eps[algo] = runs[0]["rows"][0]["episodes"]
+        n_eps[algo] = {r["episodes"] for run in runs for r in run["rows"]}
+    n_eps = {k: ", ".join(str(n) for n in sorted(v)) for k, v in n_eps.items()}
     methods = _order(stats)
     for key, title, nd in (
         ("success_pct", "Success rate (%, final palm within 3 cm of the goal)", 1),
@@ -249,10 +278,11 @@ def markdown(
         lat = _stat([r["latency_median_ms"] for r in promp_rows if r["agent"] == "promp"])
         demos = promp_cost.get("n_demos", "-")
         steps = promp_cost.get("demo_env_steps", "-")
+        steps = f"{steps:,}" if isinstance(steps, int) else steps  # no cost.json: "-"
         wall = promp_cost.get("collect_wall_s", 0.0) + promp_cost.get("fit_wall_s", 0.0)
         lines.append(
             f"| {METHODS['promp']} | {demos} demonstrations ({promp_cost.get('per_task', '-')} per"
-            f" target) | {steps:,} (the demonstrations) | {wall:.1f} (collect + fit) | "
+            f" target) | {steps} (the demonstrations) | {wall:.1f} (collect + fit) | "
             f"{_fmt(lat[0], 0, 1, 3)} |"
         )
     for algo in _order(rl):
@@ -422,8 +452,13 @@ def main(argv: list[str] | None = None) -> str:
         out.write_text(json.dumps(rec, indent=1) + "\n")
         print(f"wrote {out}")
         return ""
-    rl = load_rl(args.results, args.env)
     promp_rows, promp_cost = load_promp(args.results, args.env)
+    meta = Path(promp_cost["_eval_config"])
+    eval_seed = json.loads(meta.read_text()).get("seed") if meta.is_file() else None
+    try:
+        rl = load_rl(args.results, args.env, eval_seed)
+    except ValueError as exc:
+        ap.error(str(exc))
     if not rl and not promp_rows:
         ap.error(f"no results under {args.results} for {args.env}")
     rel = os.path.relpath(args.assets.resolve(), args.out.resolve().parent)

@@ -11,7 +11,9 @@ The run folder (``--out``, default ``runs/rl/<env>/<algo>_s<seed>``) gets ``mode
 training time, env steps, versions) and, with ``--eval-episodes N``, ``eval.json`` (the
 evaluation loop of the ProMP agent: episode j aims at target ``j mod K`` with seed
 ``--eval-seed + j`` at every release fraction, deterministic, on a separate env).
-Tensorboard logs go to ``runs/tb/``.
+Tensorboard logs go to ``runs/tb/``. Once the new model is saved, the files a previous run
+left in the folder and this run does not rewrite (its ``eval*.json``, and its
+``vecnormalize.pkl`` when this run does not normalise) are removed.
 
 Example::
 
@@ -34,7 +36,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from icub_collab_env.rl import ALGOS, algo_class, evaluate_run, load_hyperparams, make_vec_env
+from icub_collab_env.rl import (
+    ALGOS,
+    _check_algo,
+    algo_class,
+    evaluate_run,
+    load_hyperparams,
+    make_vec_env,
+)
 from predictor.evaluation import parse_number_list
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -95,18 +104,33 @@ def train(
     tensorboard: bool = True,
     argv: list[str] | None = None,
 ) -> dict[str, Any]:
-    """Train, save and optionally evaluate one run; return its config."""
+    """Train, save and optionally evaluate one run; return its config.
+
+    Raises
+    ------
+    ValueError
+        Before any work, for an unknown algo, an env without a hyperparameter section, a
+        number of steps that is not finite and >= 1 (``timesteps`` or the YAML's
+        ``n_timesteps``), a negative seed, evaluation seed or number of evaluation episodes.
+    """
     import stable_baselines3
     import torch
     from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.utils import set_random_seed
 
-    torch.set_num_threads(1)
-    spec = ALGOS[algo]
+    spec = _check_algo(algo)
+    for key, val in (("seed", seed), ("eval_seed", eval_seed), ("eval_episodes", eval_episodes)):
+        if int(val) != val or val < 0:
+            raise ValueError(f"{key} must be an integer >= 0, got {val!r}")
     hp_file = Path(hyperparams) if hyperparams else HYPERPARAMS / f"{algo}.yml"
     hp = load_hyperparams(hp_file, env_id)
     resolved = json.loads(json.dumps(hp))  # plain copy for the config
-    n_timesteps = int(timesteps if timesteps is not None else float(hp.get("n_timesteps", 1e5)))
+    steps = float(timesteps if timesteps is not None else float(hp.get("n_timesteps", 1e5)))
+    if not (np.isfinite(steps) and steps >= 1):
+        src = "timesteps" if timesteps is not None else f"n_timesteps of {hp_file}"
+        raise ValueError(f"{src} must be a finite number of env steps >= 1, got {steps}")
+    n_timesteps = int(steps)
+    torch.set_num_threads(1)
     short = env_id.split("/")[-1]
     out = Path(out) if out else ROOT / "runs" / "rl" / short / f"{algo}_s{seed}"
     out.mkdir(parents=True, exist_ok=True)
@@ -158,6 +182,11 @@ def train(
     model.save(out / "model.zip")
     if hasattr(venv, "obs_rms"):
         venv.save(str(out / "vecnormalize.pkl"))
+    else:
+        (out / "vecnormalize.pkl").unlink(missing_ok=True)  # a previous run's statistics
+    # A previous run's evaluation in this folder does not describe the new model.
+    for name in ("eval.json", "eval.config.json", "eval.episodes.json"):
+        (out / name).unlink(missing_ok=True)
     venv.close()
     config = {
         "script": "train_rl.py",
@@ -222,10 +251,20 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--no-tensorboard", action="store_true", help="no tensorboard logs")
     args = ap.parse_args(argv)
-    if args.timesteps is not None and args.timesteps < 1:
-        ap.error(f"--timesteps must be >= 1, got {args.timesteps}")
+    if args.timesteps is not None and not (np.isfinite(args.timesteps) and args.timesteps >= 1):
+        ap.error(f"--timesteps must be a finite number >= 1, got {args.timesteps}")
     if args.eval_episodes < 0:
         ap.error(f"--eval-episodes must be >= 0, got {args.eval_episodes}")
+    if args.seed < 0:
+        ap.error(f"--seed must be >= 0, got {args.seed}")
+    if args.eval_seed < 0:
+        ap.error(f"--eval-seed must be >= 0, got {args.eval_seed}")
+    if args.hyperparams is not None and not args.hyperparams.is_file():
+        ap.error(f"--hyperparams {args.hyperparams}: no such file (a YAML keyed by env id)")
+    try:
+        load_hyperparams(args.hyperparams or HYPERPARAMS / f"{args.algo}.yml", args.env)
+    except ValueError as exc:
+        ap.error(str(exc))
     try:
         rel = tuple(parse_number_list(args.eval_release, "--eval-release", 0.0, 1.0))
     except ValueError as exc:

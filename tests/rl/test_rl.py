@@ -94,7 +94,7 @@ def test_history_features_from_raw_obs_match_the_wrapper():
     f = feats.reset(o_raw)
     rng = np.random.default_rng(0)
     for _ in range(150):
-        np.testing.assert_allclose(np.concatenate([o_raw, f]).astype(np.float32), o_w)
+        np.testing.assert_array_equal(np.concatenate([o_raw, f]).astype(np.float32), o_w)
         a = rng.uniform(-1, 1, 3).astype(np.float32)
         o_raw, *_ = raw.step(a)
         o_w, *_ = wrapped.step(a)

@@ -121,12 +121,28 @@ def _stat(vals: list[float | None]) -> tuple[float, float, int]:
     return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size)
 
 
+def _value(row: dict[str, Any], key: str) -> float | None:
+    """Return a row's value; the success rate as the exact fraction of its episodes.
+
+    ``eval.json`` rounds percentages to 0.1; averaging the rounded rates of several seeds
+    would be off by up to 0.05 (e.g. 58.4 for 58.33), so the success count is recovered first
+    (exact: the rates of ``episodes`` episodes are more than 0.1 apart).
+    """
+    v = row[key]
+    if key == "success_pct" and v is not None:
+        n = int(row["episodes"])
+        exact = 100.0 * round(float(v) * n / 100.0) / n
+        if abs(exact - float(v)) <= 0.05 + 1e-9:  # a rate of n episodes rounded to 0.1
+            return exact
+    return v
+
+
 def per_release(runs: list[dict[str, Any]], key: str) -> dict[float, tuple[float, float, int]]:
     """Mean, standard deviation over seeds, and number of seeds of a row key per release."""
     by: dict[float, list] = {}
     for run in runs:
         for r in run["rows"]:
-            by.setdefault(float(r["release"]), []).append(r[key])
+            by.setdefault(float(r["release"]), []).append(_value(r, key))
     return {rel: _stat(v) for rel, v in sorted(by.items())}
 
 

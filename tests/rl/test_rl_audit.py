@@ -269,3 +269,20 @@ def test_compare_without_a_promp_cost_record(tmp_path):
         ["--results", str(tmp_path / "rl"), "--out", str(tmp_path / "r.md"), "--no-figures"]
     )
     assert "| ProMP agent | - demonstrations (- per target) | - (the demonstrations) |" in text
+
+
+def test_compare_averages_exact_success_rates():
+    """The seeds' rates were averaged as eval.json rounds them: 58.4 for 17 + 18 of 60."""
+    import compare
+
+    runs = [{"rows": [{"release": 0.3, "episodes": 30, "success_pct": p}]} for p in (56.7, 60.0)]
+    mean, _, n = compare.per_release(runs, "success_pct")[0.3]
+    assert n == 2 and mean == pytest.approx(100 * 35 / 60) and f"{mean:.1f}" == "58.3"
+    goal = compare.per_release(
+        [
+            {"rows": [{"release": 0.3, "episodes": 30, "goal_err_median_mm": g}]}
+            for g in (1.25, 2.0)
+        ],
+        "goal_err_median_mm",
+    )
+    assert goal[0.3][0] == pytest.approx(1.625)  # other keys as they are

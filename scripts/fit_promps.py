@@ -26,6 +26,9 @@ from predictor.io import load_dataset
 from predictor.recognition import IntentionModel
 from predictor.serialization import save_model
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from collect_demos import resolve_env
+
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "promp.yaml"
 
 
@@ -108,13 +111,17 @@ def main(argv: list[str] | None = None) -> dict:
     )
     ap.add_argument("data", type=Path, help="folder with one sub-folder per task")
     ap.add_argument("--out", required=True, type=Path, help="model file (.npz)")
-    ap.add_argument("--env", help="env id whose config section to use (default: from DIR/run.json)")
+    ap.add_argument(
+        "--env",
+        help="env id or task name whose config section to use (default: from DIR/run.json)",
+    )
     ap.add_argument(
         "--config", type=Path, default=DEFAULT_CONFIG, help="YAML config keyed by env id"
     )
     args = ap.parse_args(argv)
     try:
-        desc = fit(args.data, args.out, args.env, args.config)
+        env_id = None if args.env is None else resolve_env(args.env)
+        desc = fit(args.data, args.out, env_id, args.config)
     except ValueError as exc:
         ap.error(str(exc))
     n = sum(desc["n_demos"].values())

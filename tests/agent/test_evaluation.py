@@ -122,8 +122,9 @@ def test_evaluate_script_json_schema(tmp_path):
     )
     assert json.loads((demos / "run.json").read_text())["wrench"] == "sensor"
     cmd = [sys.executable, str(SCRIPTS / "fit_promps.py"), str(demos), "--out", str(model)]
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run(cmd + ["--env", "heights"], check=True, capture_output=True)  # a short name
     desc = json.loads(model.with_suffix(".json").read_text())
+    assert desc["env"] == "icub_collab_env/Heights-v3"
     assert desc["tasks"] == ["bottom", "middle", "top"] and desc["data_seed"] == 1
     assert set(desc["goal_points"]) == {"bottom", "middle", "top"}
     out = tmp_path / "eval.json"

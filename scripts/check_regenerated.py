@@ -85,15 +85,18 @@ def pairs(old: Path, new: Path) -> list[tuple[Path, Path]]:
     if old.is_file() and new.is_file():
         return [(old, new)]
     if old.is_dir() and new.is_dir():
-        out = []
-        for f in sorted(old.glob("*.json")):
-            skip = f.name.endswith((".config.json", ".episodes.json")) or f.name.startswith(
-                "model_"
-            )
-            if not skip and (new / f.name).is_file():
-                out.append((f, new / f.name))
-        return out
+        return [(f, new / f.name) for f in _row_files(old) if (new / f.name).is_file()]
     raise ValueError(f"expected two files or two folders, got {old} and {new}")
+
+
+def _row_files(folder: Path) -> list[Path]:
+    """Return the JSON files of a folder that :func:`pairs` compares."""
+    return [
+        f
+        for f in sorted(folder.glob("*.json"))
+        if not f.name.endswith((".config.json", ".episodes.json"))
+        and not f.name.startswith("model_")
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,6 +112,12 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(str(exc))
     if not todo:
         ap.error(f"no file of {args.committed} has a namesake in {args.regenerated}")
+    if args.committed.is_dir():
+        left = [
+            f.name for f in _row_files(args.committed) if not (args.regenerated / f.name).exists()
+        ]
+        if left:  # a partial re-run: said, not counted as a difference
+            print(f"not regenerated (no namesake in {args.regenerated}): {', '.join(left)}")
     failed = 0
     for old, new in todo:
         try:

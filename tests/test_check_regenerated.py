@@ -81,3 +81,16 @@ def test_rows_sharing_their_identity_keys_are_matched_in_order(tmp_path):
         "row env=E, agent=promp, release=0.3: only in the new file",
     ]
     assert len(check.compare_rows([ROW], [ROW, ROW])) == 1
+
+
+def test_a_partial_rerun_names_the_files_it_did_not_regenerate(tmp_path, capsys):
+    old_dir, new_dir = tmp_path / "old", tmp_path / "new"
+    old_dir.mkdir(), new_dir.mkdir()
+    write(old_dir / "eval_a.json", [ROW])
+    write(old_dir / "eval_b.json", [ROW])
+    write(old_dir / "eval_b.config.json", {"argv": []})  # not a row file
+    write(new_dir / "eval_a.json", [ROW])
+    assert check.main([str(old_dir), str(new_dir)]) == 0  # said, not a difference
+    out = capsys.readouterr().out
+    assert f"not regenerated (no namesake in {new_dir}): eval_b.json" in out
+    assert "eval_a.json: identical" in out

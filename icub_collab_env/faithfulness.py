@@ -312,7 +312,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--n", type=int, default=20, help="simulated demos per target")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--version", default="v0", help="env version to simulate: v0, v1 or v2 (default v0)"
+        "--version",
+        default="v0",
+        choices=("v0", "v1", "v2", "v3"),
+        help="env version to simulate (default v0)",
     )
     parser.add_argument("--skip-ik", action="store_true")
     parser.add_argument("--json", help="also write the figures to this file")

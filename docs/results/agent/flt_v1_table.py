@@ -7,6 +7,7 @@ import collections
 import glob
 import json
 import os
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 from pathlib import Path
 
 OUT = Path("results/flt_v1")
@@ -137,4 +138,6 @@ CHOSEN = {
 }
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

@@ -12,6 +12,7 @@ table (docs/env.md, "v2"). About 20 s.
 
 import os
 import warnings
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -42,19 +43,27 @@ def medians(trajs):
     return {k: float(np.median([f[k] for f in fs])) for k in fs[0]}
 
 
-recorded = load_dataset("../shared/seed-data/heights")
-rec = {k: medians([r.position for r in v]) for k, v in recorded.items()}
-sim = {}
-for ver in ("v1", "v2"):
-    demos = simulate_demos(f"icub_collab_env/Heights-{ver}", 20, seed=7000)
-    sim[ver] = {k: medians([d["hand"] for d in demos if d["target_name"] == k]) for k in rec}
-print(
-    "| class | direction at 20 / 30 / 40 % of the recording, rec | v1 | v2 "
-    "| share of the path covered at 30 %, rec | v1 | v2 |"
-)
-print("|---|---|---|---|---|---|---|")
-for k in rec:
-    columns = (rec[k], sim["v1"][k], sim["v2"][k])
-    dirs = [" / ".join(f"{m[f'dir{f}']:.0f}" for f in FRACTIONS) for m in columns]
-    covs = [f"{m['cov0.3']:.2f}" for m in columns]
-    print(f"| heights/{k} | " + " | ".join(dirs + covs) + " |")
+def main():
+    """Print the table."""
+    recorded = load_dataset("../shared/seed-data/heights")
+    rec = {k: medians([r.position for r in v]) for k, v in recorded.items()}
+    sim = {}
+    for ver in ("v1", "v2"):
+        demos = simulate_demos(f"icub_collab_env/Heights-{ver}", 20, seed=7000)
+        sim[ver] = {k: medians([d["hand"] for d in demos if d["target_name"] == k]) for k in rec}
+    print(
+        "| class | direction at 20 / 30 / 40 % of the recording, rec | v1 | v2 "
+        "| share of the path covered at 30 %, rec | v1 | v2 |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for k in rec:
+        columns = (rec[k], sim["v1"][k], sim["v2"][k])
+        dirs = [" / ".join(f"{m[f'dir{f}']:.0f}" for f in FRACTIONS) for m in columns]
+        covs = [f"{m['cov0.3']:.2f}" for m in columns]
+        print(f"| heights/{k} | " + " | ".join(dirs + covs) + " |")
+
+
+if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
+    main()

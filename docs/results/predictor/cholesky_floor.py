@@ -24,6 +24,7 @@ Medians over repetitions, single thread. Writes ``cholesky_floor.json`` beside i
 """
 
 import os
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
@@ -138,4 +139,6 @@ def main():
 
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

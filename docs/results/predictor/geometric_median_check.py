@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 from pathlib import Path
 
 import numpy as np
@@ -103,4 +104,6 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

@@ -42,6 +42,7 @@ import json
 import os
 import platform
 import re
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -150,4 +151,6 @@ def main():
 
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

@@ -15,6 +15,7 @@ recordings are not read. Writes ``ou_noise_grid_edges.json`` beside itself; abou
 
 import json
 import sys
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -61,4 +62,6 @@ def main():
 
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

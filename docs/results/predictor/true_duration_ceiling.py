@@ -34,6 +34,7 @@ import importlib.util
 import json
 import platform
 import sys
+from argparse import ArgumentParser, RawDescriptionHelpFormatter
 from pathlib import Path
 
 import numpy as np
@@ -143,4 +144,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    # no options: --help shows what the script does instead of running it
+    ArgumentParser(description=__doc__, formatter_class=RawDescriptionHelpFormatter).parse_args()
     main()

@@ -2,8 +2,9 @@
 # Regenerates docs/results/agent/v3 (copy results/v3/eval*.json and *.config.json there, without
 # the .episodes.json files); about 25 min on 2 cores. Final test evaluations on the v3 envs
 # (the v2 person within the recorded ranges) with the promp.yaml v3 sections, which carry the
-# v2 validation choices over (seed 10000, 90 episodes, as on v2). Sorting has no v3 (no sorting
-# person was recorded). The transfer check is docs/results/agent/v3/transfer.sh.
+# v2 validation choices over (seed 10000, 90 episodes, as on v2). Sorting-v3 (the v2 person, no
+# sorting person was recorded) is docs/results/agent/v3/reproduce_sorting.sh; the transfer check
+# is docs/results/agent/v3/transfer.sh.
 set -e
 cd "$(dirname "$0")/../../../.."
 export MUJOCO_GL=egl OMP_NUM_THREADS=1

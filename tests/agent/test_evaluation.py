@@ -243,8 +243,19 @@ def test_transfer_check_on_recordings(seed_data, flt_model):
     data = load_dataset(seed_data / "FLT")
     data = {k: v[:5] for k, v in data.items()}
     rows = recognise_recordings(flt_model, data, [0.4])
-    assert rows[0]["n_tests"] == 15 and 0.0 <= rows[0]["recognition_pct"] <= 100.0
+    assert rows[0]["n_tests"] == 15
     assert set(rows[0]["recognition_by_task_pct"]) == {"front", "left", "top"}
+    # the figures are the model's own recognitions scored against the recorded task: a range
+    # check (0-100 %) would pass a scoring that compared with the wrong task
+    hits = {k: [] for k in data}
+    for task, recs in data.items():
+        for rec in recs:
+            n = int(round(0.4 * len(rec.time)))
+            hits[task].append(flt_model.recognise(rec.time[:n], rec.position[:n]).map_task == task)
+    expected = 100.0 * np.mean([h for v in hits.values() for h in v])
+    assert rows[0]["recognition_pct"] == pytest.approx(expected)
+    for task, h in hits.items():
+        assert rows[0]["recognition_by_task_pct"][task] == pytest.approx(100.0 * np.mean(h))
     with pytest.raises(ValueError, match="tasks"):
         recognise_recordings(flt_model, {"elsewhere": data["front"]}, [0.4])
 

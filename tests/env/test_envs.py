@@ -193,9 +193,15 @@ def test_release_semantics():
 
 
 def test_default_release_fraction_range():
+    """Drawn uniformly on the documented ``release_range`` (0.2, 0.6), not just inside it."""
+    from scipy.stats import kstest
+
     env = make("icub_collab_env/Heights-v0")
     fracs = [env.reset(seed=s)[1]["release_fraction"] for s in range(40)]
     assert 0.2 <= min(fracs) and max(fracs) <= 0.6
+    # a constant fraction (or a narrower range) would pass the bounds alone
+    assert min(fracs) < 0.25 and max(fracs) > 0.55
+    assert kstest(fracs, "uniform", args=(0.2, 0.4)).pvalue > 0.05
 
 
 def test_autonomous_controller_reaches_goal():

@@ -80,11 +80,21 @@ def test_sensors_and_sites(arm):
     assert m.site_bodyid[m.site(M.PALM_SITE).id] == m.body("l_hand").id
 
 
-def test_cached_build_is_fast():
+def test_cached_build_is_fast(tmp_path, monkeypatch):
+    monkeypatch.setenv("ICUB_COLLAB_CACHE", str(tmp_path))
     M.load_model()
+    assert len(list(tmp_path.glob("*.mjb"))) == 1
+
+    # an uncached build takes about 0.5 s, well under any timing bound: the second load must
+    # come from the cache file, never from a rebuild
+    def no_build(options):
+        raise AssertionError("the cached model was rebuilt")
+
+    monkeypatch.setattr(M, "build_spec", no_build)
     t0 = time.perf_counter()
-    M.load_model()
+    model = M.load_model()
     assert time.perf_counter() - t0 < 2.0
+    assert model.njnt == 7
 
 
 def test_build_without_cache_matches(arm):
@@ -101,3 +111,5 @@ def test_cache_dir_env_override(tmp_path, monkeypatch):
     # A corrupt cache file is rebuilt, not fatal.
     files[0].write_bytes(b"garbage")
     assert M.load_model().njnt == 7
+    assert files[0].read_bytes() != b"garbage"  # the cache file itself was rebuilt
+    assert mujoco.MjModel.from_binary_path(str(files[0])).njnt == 7

@@ -48,8 +48,11 @@ def test_predict_refuses_bad_n_points(fitted, n_points):
 def test_valid_block_still_predicts(fitted):
     base, _, t, y = fitted
     pred = base.predict(t + 3.0, y, n_points=2)  # time origin anywhere
-    assert pred.task in base.tasks_ and pred.times.shape == (2,)
+    assert pred.task == "b" and pred.times.shape == (2,)  # the block reaches for goal b
     assert pred.times[0] == pytest.approx(t[-1] + 3.0) and pred.onset == pytest.approx(3.0)
+    # negative control: a block reaching for another goal is recognised as that one
+    tc, yc = reach(GOALS["c"], 0.8, onset=0.2, rng=np.random.default_rng(5))
+    assert base.predict(tc[:40], yc[:40], n_points=2).task == "c"
 
 
 def test_fit_refuses_a_bad_noise():

@@ -75,7 +75,7 @@ def test_temperature_makes_the_commit_rule_wait(near):
     model = IntentionModel(n_basis=8, noise=1e-8).fit(demos, times)
     t, y = reach(NEAR["b"], 0.8, onset=0.2, rng=np.random.default_rng(7))
     runs = {}
-    for beta in (1.0, 0.05):
+    for beta in (1.0, 0.01):
         online = IntentionPredictor(model, threshold=0.9, temperature=beta)
         states = [online.update(tk, yk) for tk, yk in zip(t, y, strict=True)]
         runs[beta] = states
@@ -87,15 +87,19 @@ def test_temperature_makes_the_commit_rule_wait(near):
     assert [plain.update(tk, yk).decision for tk, yk in zip(t, y, strict=True)] == [
         s.decision for s in runs[1.0]
     ]
-    # same recognitions, a softer confidence: never committed earlier
+    # same recognitions, a softer confidence: committed later (seeded: sample 54 against 34,
+    # after the MAP task has flipped to 'a' and back). A commit rule that ignored the
+    # temperature would commit at the same sample.
     first = {
         b: next((i for i, s in enumerate(st) if s.decision != UNDECIDED), len(st))
         for b, st in runs.items()
     }
-    assert first[0.05] >= first[1.0]
+    assert first[1.0] < first[0.01] < len(t)
+    assert runs[0.01][first[0.01] - 1].confidence < 0.9 <= runs[0.01][first[0.01]].confidence
+    assert runs[0.01][-1].decision == "b"
     assert all(
         a.recognition.map_task == b.recognition.map_task
-        for a, b in zip(runs[1.0], runs[0.05], strict=True)
+        for a, b in zip(runs[1.0], runs[0.01], strict=True)
     )
 
 

@@ -43,14 +43,31 @@ def test_cv_weights_come_from_training_folds():
         PooledModel([A, B], weights="magic").fit(demos, times)
 
 
-def test_cv_score_is_set_with_the_fitted_members_only():
+def test_cv_score_is_set_with_the_fitted_members_only(monkeypatch):
+    import predictor.ensemble as ensemble_module
+
     rng = np.random.default_rng(1)
     demos, times = dataset(rng, n=6)
-    # a member fit that fails after the weights were chosen leaves the pool unfitted
+    # a member whose settings are refused fails in the inner cross-validation already
     bad = PooledModel([A, dict(n_basis=-1)], weights="cv", n_folds=3)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="n_basis must be an integer >= 2, got -1"):
         bad.fit(demos, times)
     assert not hasattr(bad, "cv_score_") and not hasattr(bad, "models_")
+
+    # a member fit that fails after the weights were chosen (on all the demonstrations: the
+    # inner folds fit through predictor.selection) leaves the pool unfitted too
+    class FailsOnAllDemos(IntentionModel):
+        def fit(self, *args, **kwargs):
+            if self.onset_threshold is None:  # member B
+                raise ValueError("member B failed on all the demonstrations")
+            return super().fit(*args, **kwargs)
+
+    monkeypatch.setattr(ensemble_module, "IntentionModel", FailsOnAllDemos)
+    late = PooledModel([A, B], weights="cv", n_folds=3)
+    with pytest.raises(ValueError, match="member B failed on all the demonstrations"):
+        late.fit(demos, times)
+    assert not [k for k in vars(late) if k.endswith("_")]  # no cv_score_, models_, weights
+    monkeypatch.undo()
     # a refit with fixed weights drops the score of the earlier cv fit
     pool = PooledModel([A, B], weights="cv", n_folds=3).fit(demos, times)
     pool.weights = [0.5, 0.5]

@@ -388,3 +388,31 @@ def test_forcing_an_unknown_task_is_refused():
     with pytest.raises(ValueError, match=r"unknown task 'z'; tasks are \('a', 'b', 'c'\)"):
         model.predict(t[:20], y[:20], task="z")
     assert model.predict(t[:20], y[:20], task="c").task == "c"
+
+
+@pytest.mark.parametrize(
+    ("relative_to_start", "post_tol", "mean_tol"),
+    [(True, 1e-10, 1e-12), (False, 1e-3, 1e-5)],
+)
+def test_moving_the_frame_moves_the_prediction(relative_to_start, post_tol, mean_tol):
+    """Translation equivariance: shifting demonstrations and observations by 1 m per axis.
+
+    Displacements from the start are exactly equivariant. Absolute positions are only nearly
+    so: the per-demonstration ridge pulls the weights toward zero, not toward the start, and a
+    1 m offset moves the posterior by about 1e-4 and the predicted mean by about 2 µm.
+    """
+    rng = np.random.default_rng(0)
+    demos, times = dataset(rng, n=6)
+    t, y = reach(GOALS["b"], 0.8, onset=0.2, rng=rng)
+    shift = np.array([1.0, -1.0, 1.0])
+    out = []
+    for off in (np.zeros(3), shift):
+        moved = {k: [d + off for d in v] for k, v in demos.items()}
+        model = IntentionModel(n_basis=8, noise=1e-5, relative_to_start=relative_to_start)
+        model.fit(moved, times)
+        rec = model.recognise(t[:35], y[:35] + off)
+        out.append((rec.posterior, model.predict(t[:35], y[:35] + off).mean - off))
+    assert out[0][0].argmax() == 1  # goal b, recognised in both frames
+    np.testing.assert_allclose(out[1][0], out[0][0], atol=post_tol)
+    np.testing.assert_allclose(out[1][1], out[0][1], atol=mean_tol)
+    assert not np.allclose(out[0][0], out[0][0].max())  # a real decision, not a flat posterior

@@ -291,6 +291,10 @@ class ICubCollabEnv(gym.Env):
     `human_kwargs` numbers, finite and >= 0). A wrong one raises `ValueError` (`TypeError`
     for a non-number) naming the argument, what was expected and what came.
 
+    `render_mode="human"` needs a display (`xvfb-run` on a headless machine). Headless,
+    Gymnasium's `check_env` needs `skip_render_check=True`, since it opens every declared
+    render mode, `"human"` included.
+
     ```python
     import gymnasium as gym
     import icub_collab_env  # registers the ids

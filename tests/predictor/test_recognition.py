@@ -416,3 +416,35 @@ def test_moving_the_frame_moves_the_prediction(relative_to_start, post_tol, mean
     np.testing.assert_allclose(out[1][0], out[0][0], atol=post_tol)
     np.testing.assert_allclose(out[1][1], out[0][1], atol=mean_tol)
     assert not np.allclose(out[0][0], out[0][0].max())  # a real decision, not a flat posterior
+
+
+@pytest.mark.parametrize("tau", [None, 0.05])
+def test_block_likelihood_equals_scipy_with_the_dense_covariance(tau):
+    """The evidence at a known duration is N(y; Phi mu, Phi Sigma Phi^T + R) (issue 4, item 4).
+
+    White noise (``tau`` None, R = r I) or Ornstein-Uhlenbeck noise, R[s, t] = r exp(-|t_s -
+    t_t| / tau) per dimension, which the model whitens as an AR(1) process: exact also for
+    irregular time stamps (two samples are dropped below).
+    """
+    from scipy.stats import multivariate_normal
+
+    from predictor.basis import block_design
+
+    rng = np.random.default_rng(3)
+    demos, times = dataset(rng, n=5, onset=0.0)
+    t, y = reach(GOALS["a"], 0.8, rng=rng)
+    keep = np.r_[0:10, 12:20, 21:30]
+    t, y, duration = t[keep], y[keep], 0.85
+    model = IntentionModel(
+        n_basis=6, noise=1e-4, noise_time_constant=tau, onset_threshold=None,
+        relative_to_start=False,
+    ).fit(demos, times)  # fmt: skip
+    ll = model.with_known_duration(duration, duration_prior=False).recognise(t, y).log_evidence
+    k = np.eye(t.size) if tau is None else np.exp(-np.abs(t[:, None] - t[None, :]) / tau)
+    for got, task in zip(ll, model.tasks_, strict=True):
+        promp = model.promps_[task]
+        phi = block_design(promp.design(np.minimum(t / duration, 1.0)), 3)
+        noise = np.kron(np.diag(np.broadcast_to(model._noise(task), 3)), k)
+        cov = phi @ promp.weight_cov_ @ phi.T + noise
+        ref = multivariate_normal(phi @ promp.weight_mean_, cov).logpdf(y.T.ravel())
+        assert got == pytest.approx(ref, rel=1e-10, abs=1e-9)

@@ -448,3 +448,38 @@ def test_block_likelihood_equals_scipy_with_the_dense_covariance(tau):
         cov = phi @ promp.weight_cov_ @ phi.T + noise
         ref = multivariate_normal(phi @ promp.weight_mean_, cov).logpdf(y.T.ravel())
         assert got == pytest.approx(ref, rel=1e-10, abs=1e-9)
+
+
+def test_bayes_evidence_is_the_prior_weighted_sum_over_known_durations():
+    """``bayes`` marginalises the duration: log sum_j p(y | T_j) w_j over the allowed grid.
+
+    Brute force through an independent path: one model told each candidate duration in turn
+    (a one-candidate grid), combined with the log-normal prior's cell masses on the geometric
+    grid (density times T_j, normalised over the candidates the block allows).
+    """
+    from predictor.recognition import logsumexp
+
+    rng = np.random.default_rng(5)
+    demos, times = dataset(rng, n=5, onset=0.0)
+    t, y = reach(GOALS["b"], 0.9, rng=rng)
+    t, y = t[:60], y[:60]
+    model = IntentionModel(
+        n_basis=6, noise=1e-4, onset_threshold=None, relative_to_start=False, n_durations=12
+    ).fit(demos, times)
+    rec = model.recognise(t, y)
+    grid = model.grid_
+    allowed = grid >= t[-1] - t[0]  # the movement is not over yet
+    assert 0 < allowed.sum() < grid.size  # the test covers the exclusion too
+    for k, task in enumerate(model.tasks_):
+        told = [model.with_known_duration(d, duration_prior=False) for d in grid[allowed]]
+        ll = np.array([m.recognise(t, y).log_evidence[k] for m in told])
+        logw = model.duration_priors_[task].logpdf(grid[allowed]) + np.log(grid[allowed])
+        logw -= logsumexp(logw)
+        evidence = logsumexp(ll + logw)
+        assert rec.log_evidence[k] == pytest.approx(evidence, rel=1e-12, abs=1e-9)
+        post = np.exp(ll + logw - evidence)
+        est = rec.durations[task]
+        np.testing.assert_allclose(np.exp(est.log_posterior[allowed]), post, atol=1e-12)
+        assert est.duration_mean == pytest.approx(np.exp(post @ np.log(grid[allowed])))
+        assert est.duration == grid[allowed][np.argmax(post)]
+    assert rec.map_task == "b"

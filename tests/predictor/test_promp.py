@@ -263,3 +263,27 @@ def test_learned_state_does_not_alias_the_callers_arrays():
     kept = [np.copy(y) for y in model.train_["a"][0]]
     demos[0][...] = 0.0
     np.testing.assert_array_equal(model.train_["a"][0][0], kept[0])
+
+
+def test_conditioning_equals_the_textbook_gaussian_formula():
+    """Posterior weights: mu + S P^T (P S P^T + R)^-1 (y - P mu), S - S P^T (...)^-1 P S.
+
+    Computed densely with numpy.linalg.solve on a small case (observing dims 0 and 2 of 3, with
+    one noise variance per dimension), against both conditioning paths of the class.
+    """
+    rng = np.random.default_rng(6)
+    demos, times = make_demos(rng, n=8)
+    prior = ProMP(n_basis=5).fit(demos, times)
+    z = np.array([0.05, 0.2, 0.45, 0.6])
+    y = demos[3][[2, 8, 18, 25]][:, [0, 2]]
+    noise = np.array([1e-3, 5e-3, 2e-2])
+    big = block_design(prior.design(z), 3)[np.r_[0:4, 8:12]]
+    r = np.diag(np.repeat(noise[[0, 2]], 4))
+    mu, s = prior.weight_mean_, prior.weight_cov_
+    gain = np.linalg.solve(big @ s @ big.T + r, big @ s).T
+    want_mu = mu + gain @ (y.T.ravel() - big @ mu)
+    want_cov = s - gain @ big @ s
+    post = prior.condition(z, y, dims=[0, 2], noise=noise)
+    np.testing.assert_allclose(post.weight_mean_, want_mu, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(post.weight_cov_, want_cov, rtol=1e-7, atol=1e-12)
+    assert np.abs(post.weight_mean_ - mu).max() > 1e-3  # the observations moved the weights

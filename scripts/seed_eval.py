@@ -298,6 +298,7 @@ def main(argv=None):
                     help="with a multi-class --hyper-from: also tune OU noise over these "
                     "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
     args = ap.parse_args(argv)
+    CHOSEN.clear()  # the choices of this run only (main may be called more than once)
     try:
         observed = parse_number_list(args.observed, "--observed", 0.0, 1.0, True, True)
         windows = parse_number_list(args.window_s, "--window-s", 0.0, np.inf, True, True)
@@ -390,6 +391,12 @@ def main(argv=None):
             "onset_params": BEST_CANDIDATES[0],
             "start_params": BEST_CANDIDATES[1],
             "paper_params": PAPER,
+            # per dataset, what the inner cross-validation chose in the leave-one-out folds
+            # (pool-cv: the pool weight of the onset-aligned member; select: the member)
+            "choices_per_fold": {
+                name: {p: picks.count(p) for p in sorted(set(picks))}
+                for name, picks in CHOSEN.items()
+            },
             "wall_s": round(time.perf_counter() - t_start, 2),
         }
         Path(f"{args.json.with_suffix('')}.config.json").write_text(

@@ -99,3 +99,21 @@ def test_a_limit_above_the_number_of_tests_and_the_saved_configuration(tmp_path)
     meta = json.loads((tmp_path / "rows.config.json").read_text())
     assert meta["methods"] == ["onset"] and meta["observed"] == [0.3] and meta["limit"] == 1000
     assert meta["data"] == [str(data)] and meta["onset_params"]["n_basis"] == 12
+
+
+def test_the_inner_choices_per_fold_are_saved_with_the_configuration(tmp_path):
+    """pool-cv's pool weight per leave-one-out fold: printed, and now kept in .config.json."""
+    import json
+
+    data = write_dataset(tmp_path / "synth", np.random.default_rng(0))
+    out = tmp_path / "rows.json"
+    argv = ["--data", str(data), "--observed", "0.3", "--window-s", "", "--inner-folds", "2"]
+    seed_eval.main([*argv, "--methods", "pool-cv", "--json", str(out)])
+    seed_eval.main([*argv, "--methods", "onset", "--json", str(tmp_path / "again.json")])
+    choices = json.loads((tmp_path / "rows.config.json").read_text())["choices_per_fold"]
+    (name,) = choices
+    assert name == f"{data.name} pool-cv weight of onset"
+    assert sum(choices[name].values()) == 12  # one choice per test
+    assert all(0.0 <= float(w) <= 1.0 for w in choices[name])
+    # a later run in the same process keeps only its own choices (none for onset)
+    assert json.loads((tmp_path / "again.config.json").read_text())["choices_per_fold"] == {}

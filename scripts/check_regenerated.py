@@ -43,7 +43,11 @@ def _rows(path: Path) -> list[dict]:
 
 
 def _key(row: dict) -> tuple:
-    return tuple(row.get(k) for k in IDENTITY)
+    key = dict(row)
+    if "method" in key:
+        # seed_eval.py rows written before its --prediction option are MAP predictions
+        key.setdefault("prediction", "map")
+    return tuple(key.get(k) for k in IDENTITY)
 
 
 def _label(key: tuple) -> str:

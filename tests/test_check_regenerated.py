@@ -94,3 +94,12 @@ def test_a_partial_rerun_names_the_files_it_did_not_regenerate(tmp_path, capsys)
     out = capsys.readouterr().out
     assert f"not regenerated (no namesake in {new_dir}): eval_b.json" in out
     assert "eval_a.json: identical" in out
+
+
+def test_seed_eval_rows_from_before_the_prediction_option_are_map_rows():
+    """The v1 declared run's rows have no "prediction" key; a re-run writes "map"."""
+    old = {"dataset": "heights", "method": "pool-cv", "protocol": "fraction", "observed": 0.3,
+           "recognition_pct": 77.05}  # fmt: skip
+    assert check.compare_rows([old], [dict(old, prediction="map")]) == []
+    diffs = check.compare_rows([old], [dict(old, prediction="mixture")])
+    assert len(diffs) == 2 and "missing" in diffs[0] and "only in the new" in diffs[1]

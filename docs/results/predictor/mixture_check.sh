@@ -2,7 +2,8 @@
 # MAP-task against mixture-over-tasks prediction (seed_eval.py --prediction) on fresh simulated
 # heights demonstrations (Heights-v3, 20 per target, seed 8000, never used before), with the
 # declared v1-human configuration of docs/predictor.md (OU pool-cv, hyperparameters from
-# results/i4v1/simdemos/heights: collect_demos.py --env heights-v1 ... --seed 3000, see there).
+# results/i4v1/simdemos/heights: collect_demos.py --env icub_collab_env/Heights-v1 ... --seed
+# 3000, see there).
 # Writes docs/results/predictor/sim8000_heights_{map,mixture}.json; a few minutes per run (most
 # of it the tuning on the seed-3000 demonstrations).
 set -e

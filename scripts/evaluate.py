@@ -92,6 +92,12 @@ def parse_releases(text: str) -> list[float]:
     return parse_number_list(text, "--release", 0.0, 1.0)
 
 
+def model_description(model_path: str | Path) -> dict:
+    """Read the ``.json`` description ``fit_promps.py`` writes beside a model (empty if none)."""
+    side = Path(model_path).with_suffix(".json")
+    return json.loads(side.read_text()) if side.is_file() else {}
+
+
 def demo_seeds(model_path: str | Path) -> range | None:
     """Seeds of the demonstrations a model was fitted on, from its ``.json`` description.
 
@@ -99,10 +105,7 @@ def demo_seeds(model_path: str | Path) -> range | None:
     stores that seed (``data_seed``) and the demonstrations per task (``n_demos``). None when
     the description does not say (e.g. a model fitted on recordings).
     """
-    side = Path(model_path).with_suffix(".json")
-    if not side.is_file():
-        return None
-    desc = json.loads(side.read_text())
+    desc = model_description(model_path)
     seed, n = desc.get("data_seed"), desc.get("n_demos")
     if seed is None or not isinstance(n, dict):
         return None
@@ -134,13 +137,15 @@ def promp_config(cfg: dict, model_path: str | Path) -> dict:
     The model's ``.json`` description (written by ``fit_promps.py``) gives the features it was
     fitted on and, for ``end_point: demos``, the mean demonstrated end point per task.
     """
-    side = Path(model_path).with_suffix(".json")
-    desc = json.loads(side.read_text()) if side.is_file() else {}
+    desc = model_description(model_path)
     if desc.get("features"):
         cfg["features"] = list(desc["features"])
     if cfg["agent"].get("end_point") == "demos":
         if "goal_points" not in desc:
-            raise ValueError(f"end_point 'demos' needs goal_points in {side} (fit_promps.py)")
+            raise ValueError(
+                f"end_point 'demos' needs goal_points in {Path(model_path).with_suffix('.json')} "
+                "(fit_promps.py)"
+            )
         cfg["agent"]["goal_points"] = desc["goal_points"]
     return cfg
 
@@ -258,8 +263,7 @@ def transfer(
         if not folders or len(set(folders)) != len(folders):
             raise ValueError(f"--recordings needs distinct folders, got {args.recordings!r}")
         model = load_model(args.model)
-        side = Path(args.model).with_suffix(".json")
-        feats = json.loads(side.read_text()).get("features") if side.is_file() else None
+        feats = model_description(args.model).get("features")
         datasets = {folder: load_dataset(folder) for folder in folders}
         for folder, data in datasets.items():
             missing = [k for k in data if k not in model.tasks_]

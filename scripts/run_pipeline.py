@@ -34,6 +34,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+import gymnasium as gym
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -41,7 +42,6 @@ import collect_demos
 import evaluate as evaluate_script
 import fit_promps
 
-from icub_collab_env import ALL_ENV_IDS
 from icub_collab_env.tasks import TASKS
 from predictor.evaluation import (
     load_config,
@@ -54,11 +54,6 @@ from predictor.evaluation import (
 
 #: Offset between the demonstration seeds and the evaluation seeds.
 EVAL_SEED_OFFSET = 10_000
-
-
-def config_task(env_id: str) -> str:
-    """Task name (a key of ``icub_collab_env.tasks.TASKS``) of a registered env id."""
-    return {e: task for e, task, _ in ALL_ENV_IDS}[env_id]
 
 
 #: Colours of the agents in the figures.
@@ -327,7 +322,7 @@ def main(argv: list[str] | None = None) -> dict:
         config = load_config(args.config, env_id)
         if args.out.exists() and not args.out.is_dir():
             raise ValueError(f"--out expects a folder, got the file {args.out}")
-        n_targets = len(TASKS[config_task(env_id)].target_names)
+        n_targets = len(TASKS[gym.spec(env_id).kwargs["task"]].target_names)
         if args.per_task * n_targets > EVAL_SEED_OFFSET:
             raise ValueError(
                 f"--per-task {args.per_task} x {n_targets} targets needs more than the "

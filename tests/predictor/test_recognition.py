@@ -399,7 +399,8 @@ def test_moving_the_frame_moves_the_prediction(relative_to_start, post_tol, mean
 
     Displacements from the start are exactly equivariant. Absolute positions are only nearly
     so: the per-demonstration ridge pulls the weights toward zero, not toward the start, and a
-    1 m offset moves the posterior by about 1e-4 and the predicted mean by about 2 µm.
+    1 m offset must move the posterior by less than 1e-3 and the predicted mean by less than
+    10 µm.
     """
     rng = np.random.default_rng(0)
     demos, times = dataset(rng, n=6)

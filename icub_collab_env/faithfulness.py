@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import mujoco
@@ -19,6 +19,9 @@ from numpy.typing import NDArray
 from icub_collab_env.model import load_model
 from icub_collab_env.records import RECORD_TAIL_S, load_class, summarise
 from icub_collab_env.robot import FIXED_QUAT, ICubArm, solve_ik
+
+if TYPE_CHECKING:
+    from icub_collab_env.envs.collab_v0 import ICubCollabEnv
 
 #: Recorded classes per task: (task folder, v0 env id, class names in env target order).
 RECORDED_TASKS = {
@@ -131,9 +134,9 @@ def simulate_demos(
         led to the sample), ``stop_point`` (3,), ``seed``, ``style``.
     """
     own = env is None
-    if own:
+    if env is None:
         env = gym.make(env_id)
-    u = env.unwrapped
+    u = cast("ICubCollabEnv", env.unwrapped)
     n_targets = len(u.task_spec.target_names)
     jobs = [(t, k) for t in range(n_targets) for k in range(n_per_target)]
     if progress:
@@ -160,13 +163,13 @@ def simulate_demos(
 
         record()
         end = info["movement_end_time"] + SETTLE_S
-        zero = np.zeros(env.action_space.shape, dtype=np.float32)
+        zero = np.zeros(cast(gym.spaces.Box, env.action_space).shape, dtype=np.float32)
         while info["time"] < end - 1e-9:
             _, _, _, trunc, info = env.step(zero)
             record()
             if trunc:
                 break
-        demo = {k: np.array(v) for k, v in rows.items()}
+        demo: dict[str, Any] = {k: np.array(v) for k, v in rows.items()}
         demo.update(
             target_index=info["target_index"],
             target_name=info["target_name"],

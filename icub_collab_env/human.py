@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import cast
 
 import mujoco
 import numpy as np
@@ -183,7 +184,7 @@ STYLES_V2: dict[str, PersonStyle] = {
 }
 
 #: Calibrations: the styles each one draws from and its ``ScriptedHuman`` defaults.
-CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, object]]] = {
+CALIBRATIONS: dict[str, tuple[dict[str, PersonStyle], dict[str, float]]] = {
     "v0": (STYLES, {}),
     "v1": (STYLES_V1, {"damping": 40.0, "tremor_amplitude": 0.0001}),
     "v2": (STYLES_V2, {"damping": 40.0, "tremor_amplitude": 0.0001}),
@@ -630,8 +631,9 @@ class ScriptedHuman:
             median *= target.duration_scale
             offset = target.dwell_offset_s
             sigma = np.asarray(target.end_std, dtype=float) * self.scatter_scale
-        with_shape = self.calibration in ("v2", "v3") and target is not None
-        with_shape = with_shape and target.path_mean is not None
+        with_shape = (
+            self.calibration in ("v2", "v3") and target is not None and target.path_mean is not None
+        )
 
         def draw_timing() -> tuple[float, float]:
             dwell = float(rng.uniform(*style.dwell_s)) + offset
@@ -646,6 +648,7 @@ class ScriptedHuman:
             stop = np.asarray(nominal_stop, dtype=float) + noise * sigma
             if not with_shape:
                 return stop, None
+            assert target is not None  # with_shape
             mean, std = np.asarray(target.path_mean), np.asarray(target.path_std)
             return stop, mean + std * rng.normal(0.0, 1.0, mean.shape)  # (2, 3)
 
@@ -653,14 +656,17 @@ class ScriptedHuman:
         stop, shape = draw_path()
         if self.calibration == "v3" and with_shape:
             # Redraw, after the v2 draws, until the plan lies within the recorded support.
+            assert target is not None  # with_shape
             start_arr = np.asarray(start, dtype=float)
             if target.path_range_m is not None:
                 for _ in range(V3_MAX_DRAWS - 1):
+                    assert shape is not None  # draw_path draws a shape when with_shape
                     length = planned_path_length(start_arr, stop, shape[0], shape[1])
                     if _inside(length, target.path_range_m, V3_PATH_MARGIN_M):
                         break
                     stop, shape = draw_path()
             if target.dwell_range_s is not None and style.profile is not None:
+                assert shape is not None  # draw_path draws a shape when with_shape
                 points = path_points(start_arr, stop, shape[0], shape[1], _PLAN_GRID)
                 moved = np.linalg.norm(points - start_arr, axis=1) > DWELL_THRESHOLD
                 s_onset = float(_PLAN_GRID[int(np.argmax(moved))]) if moved.any() else 1.0
@@ -780,7 +786,7 @@ class ScriptedHuman:
         vel : numpy.ndarray, shape (3,)
         quat : numpy.ndarray, shape (4,)
         """
-        p = self.plan_
+        p = cast("HumanPlan", self.plan_)  # set by plan() (None before it: fails on p.dwell)
         tau = (t - p.dwell) / p.duration
         if p.profile is not None:
             s, ds = beta_phase(tau, *p.profile)

@@ -26,6 +26,7 @@ import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypedDict
 
 import mujoco
 import numpy as np
@@ -162,6 +163,22 @@ def _resolve_package(uri: str, urdf: Path) -> str:
     raise FileNotFoundError(f"cannot resolve {uri!r} from {urdf}")
 
 
+def _find(el: ET.Element, tag: str) -> ET.Element:
+    """Return the ``tag`` child of a URDF element, or raise if the URDF lacks it."""
+    child = el.find(tag)
+    if child is None:
+        raise ValueError(f"URDF element <{el.tag} name={el.get('name')!r}> lacks <{tag}>")
+    return child
+
+
+def _attr(el: ET.Element, key: str) -> str:
+    """Return the ``key`` attribute of a URDF element, or raise if the URDF lacks it."""
+    value = el.get(key)
+    if value is None:
+        raise ValueError(f"URDF element <{el.tag} name={el.get('name')!r}> lacks {key!r}")
+    return value
+
+
 def _rpy_to_quat(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
     """URDF roll-pitch-yaw (fixed axes x, y, z) to a MuJoCo quaternion (w, x, y, z)."""
     r, p, y = rpy
@@ -178,7 +195,16 @@ def _rpy_to_quat(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
     )
 
 
-def prepare_urdf(urdf: Path) -> tuple[str, dict[str, object]]:
+class UrdfMeta(TypedDict):
+    """What :func:`prepare_urdf` reads from the URDF."""
+
+    palm_pos: NDArray[np.float64]
+    palm_quat: NDArray[np.float64]
+    urdf_limits: dict[str, tuple[float, float]]
+    limits: dict[str, tuple[float, float]]
+
+
+def prepare_urdf(urdf: Path) -> tuple[str, UrdfMeta]:
     """Rewrite the icub-models URDF for import: arm joints only, visuals only, absolute meshes.
 
     Parameters
@@ -210,9 +236,9 @@ def prepare_urdf(urdf: Path) -> tuple[str, dict[str, object]]:
     palm_pos = palm_quat = None
     for joint in robot.findall("joint"):
         name = joint.get("name")
-        if name in ARM_JOINTS:
-            lim = joint.find("limit")
-            lo, hi = float(lim.get("lower")), float(lim.get("upper"))
+        if name is not None and name in ARM_JOINTS:
+            lim = _find(joint, "limit")
+            lo, hi = float(_attr(lim, "lower")), float(_attr(lim, "upper"))
             urdf_limits[name] = (lo, hi)
             rlo, rhi = RECORDING_LIMITS[name]
             new = (max(lo, rlo), min(hi, rhi))
@@ -225,20 +251,20 @@ def prepare_urdf(urdf: Path) -> tuple[str, dict[str, object]]:
                 el = joint.find(tag)
                 if el is not None:
                     joint.remove(el)
-        if joint.find("child").get("link") == PALM_SITE:
-            origin = joint.find("origin")
-            if joint.find("parent").get("link") != "l_hand":
+        if _find(joint, "child").get("link") == PALM_SITE:
+            origin = _find(joint, "origin")
+            if _find(joint, "parent").get("link") != "l_hand":
                 raise ValueError("expected l_hand_dh_frame to be attached to l_hand")
-            palm_pos = np.array([float(v) for v in origin.get("xyz").split()])
-            palm_quat = _rpy_to_quat(np.array([float(v) for v in origin.get("rpy").split()]))
-    if set(limits) != set(ARM_JOINTS) or palm_pos is None:
+            palm_pos = np.array([float(v) for v in _attr(origin, "xyz").split()])
+            palm_quat = _rpy_to_quat(np.array([float(v) for v in _attr(origin, "rpy").split()]))
+    if set(limits) != set(ARM_JOINTS) or palm_pos is None or palm_quat is None:
         raise ValueError(f"URDF {urdf} lacks the iCub left arm joints or {PALM_SITE}")
     mj = ET.SubElement(robot, "mujoco")
     ET.SubElement(
         mj, "compiler", discardvisual="false", fusestatic="true", strippath="false", angle="radian"
     )
     text = ET.tostring(robot, encoding="unicode")
-    meta = {
+    meta: UrdfMeta = {
         "palm_pos": palm_pos,
         "palm_quat": palm_quat,
         "urdf_limits": urdf_limits,

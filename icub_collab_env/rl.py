@@ -29,7 +29,7 @@ import pickle
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -41,6 +41,9 @@ from icub_collab_env.wrappers import (
     HistoryWrapper,
     goal_observation,
 )
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 __all__ = [
     "ALGOS",
@@ -97,7 +100,7 @@ def _check_algo(algo: str) -> AlgoSpec:
     return ALGOS[algo]
 
 
-def algo_class(algo: str) -> type:
+def algo_class(algo: str) -> type[BaseAlgorithm]:
     """SB3 / sb3-contrib class of an algo name.
 
     Parameters
@@ -207,7 +210,8 @@ def make_vec_env(
         env_kwargs=dict(env_kwargs or {}),
         monitor_dir=monitor_dir,
         monitor_kwargs={"info_keywords": ("is_success",)},
-        wrapper_class=wrap_env,
+        # SB3 types wrapper_class as env -> env, although it passes wrapper_kwargs on
+        wrapper_class=wrap_env,  # type: ignore[arg-type]
         wrapper_kwargs={"variant": spec.variant, "wrapper_kwargs": dict(wrapper_kwargs or {})},
         vec_env_cls=SubprocVecEnv if vec_env == "subproc" else DummyVecEnv,
     )
@@ -311,7 +315,8 @@ class RLPolicy:
 
     def _transform(self, obs: NDArray, start: bool) -> Any:
         if self.variant == "history":
-            feats = self._history.reset(obs) if start else self._history.update(obs)
+            history = cast(HistoryFeatures, self._history)  # made for the history variant
+            feats = history.reset(obs) if start else history.update(obs)
             out: Any = np.concatenate([obs, feats]).astype(np.float32)
         elif self.variant == "goal":
             if self._goal is None:

@@ -23,12 +23,15 @@ the policy saw in training (:mod:`icub_collab_env.rl`).
 from __future__ import annotations
 
 from collections import deque
-from typing import Any
+from typing import TYPE_CHECKING, Any, SupportsFloat, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    from icub_collab_env.envs.collab_v0 import ICubCollabEnv
 
 __all__ = ["GoalConditionedWrapper", "HistoryFeatures", "HistoryWrapper"]
 
@@ -117,7 +120,7 @@ class HistoryFeatures:
         low[6 * k + 7 :] = 0.0
         return low, high
 
-    def reset(self, obs: NDArray[np.floating]) -> NDArray[np.float64]:
+    def reset(self, obs: ArrayLike) -> NDArray[np.float64]:
         """Start an episode from its first raw observation.
 
         Parameters
@@ -146,7 +149,7 @@ class HistoryFeatures:
             self._buf.append(entry)
         return self._features(obs)
 
-    def update(self, obs: NDArray[np.floating]) -> NDArray[np.float64]:
+    def update(self, obs: ArrayLike) -> NDArray[np.float64]:
         """Add the raw observation of a step.
 
         Parameters
@@ -210,7 +213,7 @@ class HistoryWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         gym.utils.RecordConstructorArgs.__init__(self, window=window, stride=stride)
         gym.Wrapper.__init__(self, env)
         self.history = HistoryFeatures(window, stride)
-        base = env.observation_space
+        base = cast(spaces.Box, env.observation_space)
         lo, hi = self.history.bounds()
         self.observation_space = spaces.Box(
             np.concatenate([base.low, lo]).astype(np.float32),
@@ -220,7 +223,8 @@ class HistoryWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def _obs(self, obs: NDArray[np.float64], feats: NDArray[np.float64]) -> NDArray[np.float32]:
         out = np.concatenate([obs, feats]).astype(np.float32)
-        return np.clip(out, self.observation_space.low, self.observation_space.high)
+        space = cast(spaces.Box, self.observation_space)  # set by __init__
+        return np.clip(out, space.low, space.high)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -241,7 +245,9 @@ class HistoryWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         obs, info = self.env.reset(seed=seed, options=options)
         return self._obs(obs, self.history.reset(obs)), info
 
-    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+    def step(
+        self, action: Any
+    ) -> tuple[NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
         """Step the env and extend the history.
 
         Parameters
@@ -298,17 +304,18 @@ class GoalConditionedWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
             raise ValueError(
                 f"unknown reward_type {reward_type!r}; expected one of {self.REWARD_TYPES}"
             )
-        spec = getattr(env.unwrapped, "task_spec", None)
+        unwrapped = cast("ICubCollabEnv", env.unwrapped)
+        spec = getattr(unwrapped, "task_spec", None)
         if spec is not None and spec.use_orientation:
             raise ValueError(
                 "GoalConditionedWrapper expects an env of a position-only task (heights, FLT), "
-                f"got task {env.unwrapped.task!r}: its success also needs the hand orientation, "
+                f"got task {unwrapped.task!r}: its success also needs the hand orientation, "
                 "which the position goal does not carry, so the sparse reward could not be 0 "
                 "exactly when info['is_success'] is"
             )
         self.reward_type = reward_type
-        self.success_radius = float(env.unwrapped.success_radius)
-        base = env.observation_space
+        self.success_radius = float(unwrapped.success_radius)
+        base = cast(spaces.Box, env.observation_space)
         lo, hi = base.low[PALM_POS].astype(np.float32), base.high[PALM_POS].astype(np.float32)
         self.observation_space = spaces.Dict(
             {
@@ -321,7 +328,8 @@ class GoalConditionedWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         )
 
     def _obs(self, obs: NDArray[np.float64], info: dict[str, Any]) -> dict[str, NDArray]:
-        return goal_observation(obs, info["target_position"], self.observation_space)
+        space = cast(spaces.Dict, self.observation_space)  # set by __init__
+        return goal_observation(obs, info["target_position"], space)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -407,4 +415,8 @@ def goal_observation(
         "achieved_goal": obs[PALM_POS].copy(),
         "desired_goal": np.asarray(goal, dtype=np.float32),
     }
-    return {k: np.clip(v, space[k].low, space[k].high) for k, v in out.items()}
+    clipped = {}
+    for k, v in out.items():
+        box = cast(spaces.Box, space[k])
+        clipped[k] = np.clip(v, box.low, box.high)
+    return clipped

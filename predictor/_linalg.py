@@ -18,11 +18,14 @@ from __future__ import annotations
 
 import math
 import threading
+from typing import cast
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+
+_CHOLESKY_LO: np.ufunc | None
 
 try:  # the gufunc behind np.linalg.cholesky, which accepts an output array
     from numpy.linalg import _umath_linalg as _ul
@@ -52,17 +55,17 @@ def workspace(name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
 
 
 def mixture_moments(
-    weights: NDArray[np.float64], means: NDArray[np.float64], covs: NDArray[np.float64]
+    weights: ArrayLike, means: ArrayLike, covs: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Mean and covariance of a Gaussian mixture (moment matching, law of total covariance).
 
     Parameters
     ----------
-    weights : ndarray, shape (K,)
+    weights : array-like, shape (K,)
         Mixture weights (summing to one).
-    means : ndarray, shape (K, ..., D)
+    means : array-like, shape (K, ..., D)
         Component means.
-    covs : ndarray, shape (K, ..., D, D)
+    covs : array-like, shape (K, ..., D, D)
         Component covariances.
 
     Returns
@@ -89,7 +92,7 @@ def cholesky(a: NDArray[np.float64], out: NDArray[np.float64] | None = None) -> 
     paths reuse a :func:`workspace` buffer.
     """
     if _CHOLESKY_LO is None or out is None:
-        return np.linalg.cholesky(a)
+        return cast("NDArray[np.float64]", np.linalg.cholesky(a))
     with np.errstate(
         call=_raise_not_pd, invalid="call", over="ignore", divide="ignore", under="ignore"
     ):
@@ -100,7 +103,7 @@ def _tri_solve(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.flo
     """Solve ``C x = v`` for lower-triangular C (batched, vectors in the last axis)."""
     if c.ndim == 2:
         return _trtrs(c, v)
-    return np.linalg.solve(c, v[..., None])[..., 0]
+    return cast("NDArray[np.float64]", np.linalg.solve(c, v[..., None])[..., 0])
 
 
 def _trtrs(c: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -144,7 +147,7 @@ def weight_space_terms(
     lt_a_l = np.swapaxes(chol_sigma, -1, -2) @ a @ chol_sigma
     p = mu.shape[-1]
     bmat = lt_a_l + np.eye(p)
-    c = np.linalg.cholesky(bmat)
+    c = cast("NDArray[np.float64]", np.linalg.cholesky(bmat))
     g = b - np.einsum("...ij,j->...i", a, mu)
     v = np.einsum("ji,...j->...i", chol_sigma, g)  # L^T g
     u = _tri_solve(c, v)

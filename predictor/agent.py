@@ -23,14 +23,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .online import UNDECIDED, IntentionPredictor
 from .quaternion import quat_error_world
-from .recognition import IntentionModel, Prediction
+from .recognition import IntentionModel, Prediction, Recognition
 
 __all__ = [
     "END_POINTS",
@@ -433,7 +433,7 @@ class ProMPAgent:
         self.phase = "guided"
         self.task_: str | None = None
         self.prediction_: Prediction | None = None
-        self.recognition_ = None
+        self.recognition_: Recognition | None = None
         self.release_time_: float | None = None
         self._n_guided = 0
         self._too_long = False
@@ -534,6 +534,7 @@ class ProMPAgent:
         if decision is None:
             self.phase = "stalled"
             return
+        assert pred is not None  # _decide predicts whenever it decides
         self.task_ = decision
         self.prediction_ = pred
         times = np.asarray(pred.times, dtype=float)
@@ -547,7 +548,9 @@ class ProMPAgent:
         if self.end_point == "demos":
             tau = 1.0 - fade
             ramp = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-            pos = pos + ramp[:, None] * (self.goal_points[decision] - pos[-1])
+            # __init__ checked that end_point="demos" comes with goal_points
+            goal_points = cast("dict[str, NDArray[np.float64]]", self.goal_points)
+            pos = pos + ramp[:, None] * (goal_points[decision] - pos[-1])
         # time-scaled by the estimated duration; duration_scale stretches the remaining time
         ref_t = t + (times - times[0]) * self.duration_scale
         self._ref_t = ref_t
@@ -560,13 +563,14 @@ class ProMPAgent:
             for i in range(1, len(q)):
                 if q[i] @ q[i - 1] < 0:
                     q[i] = -q[i]
-            self._ref_quat = q
+            self._ref_quat: NDArray[np.float64] | None = q
         else:
             self._ref_quat = None
         self.phase = "tracking"
 
     def _track(self, obs: NDArray[np.float64], t: float, n_act: int) -> NDArray[np.float32]:
         lay = self.layout
+        assert self._ref_t is not None  # planned by _on_release before the tracking phase
         action = np.zeros(n_act)
         action[:3], i = track_path(
             self._ref_t,

@@ -18,9 +18,10 @@ References
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import cast
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .duration import DurationEstimate
 from .promp import NotFittedError, ProMP, _as_2d_finite, _check_block_times, check_trajectories
@@ -109,21 +110,23 @@ class Baseline2017:
         yy = _as_2d_finite(y, "observations", self.n_dims_)
         t_raw = _check_block_times(t, yy.shape[0])
         tt = t_raw - t_raw[0]
-        dists, durs = [], {}
+        dist_list, durs = [], {}
         for task in self.tasks_:
             pm = self.promps_[task]
-            best = (np.inf, None, None)
+            best: tuple[float, float | None, NDArray[np.float64] | None] = (np.inf, None, None)
             for dur in np.unique(pm.durations_):
                 mean = pm.mean_trajectory(np.clip(tt / dur, 0.0, 1.0))
                 aligned = mean - mean[0] + yy[0]
                 sq = float(((aligned - yy) ** 2).sum())
                 if sq < best[0]:
                     best = (sq, float(dur), aligned)
-            dists.append(float(np.abs(best[2] - yy).mean()))
+            # set unless no candidate's squared distance is below inf
+            best_dur = cast("float", best[1])
+            dist_list.append(float(np.abs(cast("NDArray[np.float64]", best[2]) - yy).mean()))
             durs[task] = DurationEstimate(
-                "2017", best[1], best[1], 0.0, np.unique(pm.durations_), np.zeros(1)
+                "2017", best_dur, best_dur, 0.0, np.unique(pm.durations_), np.zeros(1)
             )
-        dists = np.asarray(dists)
+        dists = np.asarray(dist_list)
         post = np.zeros(len(self.tasks_))
         post[int(np.argmin(dists))] = 1.0
         rec = Recognition(self.tasks_, post, -dists, durs)

@@ -16,10 +16,13 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
+
+if TYPE_CHECKING:
+    from icub_collab_env.envs.collab_v0 import ICubCollabEnv
 
 __all__ = [
     "EpisodeResult",
@@ -178,7 +181,7 @@ def task_spec(env: gym.Env) -> Any:
     -------
     icub_collab_env.tasks.TaskSpec
     """
-    u = env.unwrapped
+    u = cast("ICubCollabEnv", env.unwrapped)
     spec = getattr(u, "task_spec", None)
     if spec is None:
         from icub_collab_env.tasks import TASKS
@@ -356,7 +359,10 @@ def evaluate(
     if progress:
         from tqdm import tqdm
 
-        it = tqdm(jobs, desc=f"evaluate {env.spec.id.split('/')[-1]}", unit="ep")
+        env_name = (
+            env.spec.id.split("/")[-1] if env.spec is not None else type(env.unwrapped).__name__
+        )
+        it = tqdm(jobs, desc=f"evaluate {env_name}", unit="ep")
     out = []
     for name, r, j in it:
         options = {"target": j % n_targets, "release_fraction": float(r)}
@@ -377,7 +383,7 @@ def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return float(mid - half), float(mid + half)
 
 
-def _r(x: float, nd: int = 2) -> float | None:
+def _r(x: float | np.floating | None, nd: int = 2) -> float | None:
     return None if x is None or not np.isfinite(x) else round(float(x), nd)
 
 
@@ -596,7 +602,7 @@ def make_agent(
     )
 
     kw = dict(agent_kwargs or {})
-    u = env.unwrapped
+    u = cast("ICubCollabEnv", env.unwrapped)
     if name != "rl":
         kw.setdefault("max_hand_speed", float(u.max_hand_speed))
         # the observation indices from the env itself (ObsLayout's defaults are the fallback)
@@ -625,8 +631,8 @@ def make_agent(
         return ExtrapolateAgent(**kw)
     if name == "nearest":
         spec = task_spec(env)
-        targets = dict(zip(spec.target_names, spec.goals, strict=True))
-        return NearestAgent(targets, **kw)
+        goals = dict(zip(spec.target_names, spec.goals, strict=True))
+        return NearestAgent(goals, **kw)
     if name == "rl":
         if rl_path is None:
             raise ValueError(
@@ -731,7 +737,8 @@ def recognise_recordings(
         )
     rows = []
     for frac in fractions:
-        hits, ends, by_task = [], [], {}
+        hits, ends = [], []
+        by_task: dict[str, list[bool]] = {}
         for task, recs in dataset.items():
             for rec in recs:
                 cols = [rec.position] + ([rec.wrench] if "wrench" in features else [])

@@ -439,15 +439,20 @@ def _find_wrench_dir(state_dir: Path) -> Path | None:
     Raises
     ------
     RecordingFormatError
-        If several wrench logs could belong to the session and their time ranges do not
-        single one out.
+        If ``state_dir`` is not named like a ``state:o`` port folder, or several wrench logs
+        could belong to the session and their time ranges do not single one out.
     """
-    suffix = _STATE_DIR_RE.match(state_dir.name).group(1) or ""
+    state_match = _STATE_DIR_RE.match(state_dir.name)
+    if state_match is None:
+        raise RecordingFormatError(f"expected a state:o port folder, got {state_dir}")
+    suffix = state_match.group(1) or ""
 
     def matches(path: Path) -> bool:
         if not _is_port_dir(path, _WRENCH_DIR_RE):
             return False
-        return (_WRENCH_DIR_RE.match(path.name).group(1) or "") == suffix
+        match = _WRENCH_DIR_RE.match(path.name)
+        assert match is not None  # _is_port_dir matched the name
+        return (match.group(1) or "") == suffix
 
     def holds_state(folder: Path) -> bool:
         return any(_is_port_dir(p, _STATE_DIR_RE) for p in folder.glob("state:o*"))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -83,6 +84,12 @@ class IntentionPredictor:
     >>> for t, y in stream:  # doctest: +SKIP
     ...     state = predictor.update(t, y)
     """
+
+    # set by add (the previous sample's relative time, basis row and sample; the latest sample)
+    _prev_t: float
+    _prev_phi: NDArray[np.float64]
+    _prev_y: NDArray[np.float64]
+    _y_last: NDArray[np.float64]
 
     def __init__(
         self,
@@ -173,11 +180,13 @@ class IntentionPredictor:
             )
         self._t_last = float(t)
         tr = float(t) - self._t0
+        assert self._y0 is not None  # set with _t0 by the first sample
         self._times.append(float(t))
         self._samples.append(y.copy())
         if self._onset is None and self._onset_cols:
             dist = np.linalg.norm(y[self._onset_cols] - self._y0[self._onset_cols])
-            if dist > self.model.onset_threshold:
+            # _onset starts as None only for a model with an onset threshold (reset)
+            if dist > cast("float", self.model.onset_threshold):
                 self._onset = tr
         yr = y.copy()
         if self.model.relative_to_start:
@@ -223,6 +232,7 @@ class IntentionPredictor:
         """
         if self._n == 0:
             raise ValueError("no sample has been added yet")
+        assert self._t0 is not None  # set by the first add
         return BlockStats(
             self._t_last - self._t0,
             self._onset,

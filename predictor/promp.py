@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -202,6 +203,16 @@ def phases_from_times(t: ArrayLike, duration: float, onset: float = 0.0) -> NDAr
     return np.maximum(np.asarray(t, dtype=float) - onset, 0.0) / duration
 
 
+class SufficientStatistics(TypedDict):
+    """Weight-space statistics of an observed block, from :meth:`ProMP.sufficient_statistics`."""
+
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    q: float
+    n: int
+    logdet_r: float
+
+
 class ProMP:
     """Probabilistic Movement Primitive with a regularised weight distribution.
 
@@ -299,7 +310,7 @@ class ProMP:
             )
         return idx
 
-    def _dims(self, dims: Sequence[int] | None) -> NDArray[np.intp]:
+    def _dims(self, dims: Sequence[int] | NDArray[np.integer] | None) -> NDArray[np.intp]:
         if dims is None:
             return np.arange(self.n_dims_)
         d = np.asarray(dims, dtype=int).ravel()
@@ -554,7 +565,7 @@ class ProMP:
 
     # ------------------------------------------------------------------ inference
     def _check_obs(
-        self, z: ArrayLike, y: ArrayLike, dims: Sequence[int] | None
+        self, z: ArrayLike, y: ArrayLike, dims: Sequence[int] | NDArray[np.integer] | None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
         self._check_fitted()
         d = self._dims(dims)
@@ -579,9 +590,9 @@ class ProMP:
         self,
         z: ArrayLike,
         y: ArrayLike,
-        dims: Sequence[int] | None = None,
+        dims: Sequence[int] | NDArray[np.integer] | None = None,
         noise: float | ArrayLike | None = None,
-    ) -> dict[str, NDArray[np.float64] | float]:
+    ) -> SufficientStatistics:
         """Sufficient statistics of an observed block in weight space.
 
         Parameters

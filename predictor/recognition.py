@@ -18,6 +18,7 @@ import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -381,6 +382,9 @@ class IntentionModel:
     grid_search: str = "exhaustive"
     adaptive_stride: int = 3
     adaptive_margin: float = 20.0
+    #: Set (in the instance dict only) on a :meth:`with_known_duration` copy: whether its
+    #: task evidence includes the duration prior.
+    _known_duration: bool
 
     def __init__(
         self,
@@ -524,12 +528,12 @@ class IntentionModel:
         self.component_task_: dict[str, str] = {}
         self.component_log_weight_: dict[str, float] = {}
         self.promps_: dict[str, ProMP] = {}
-        self.duration_priors_: dict[str, LogNormalPrior] = {}
+        self.duration_priors_: dict[str, LogNormalPrior | OnsetDurationPrior] = {}
         self.train_: dict[str, tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]] = {}
         self.start_mean_: dict[str, NDArray[np.float64]] = {}
         self.start_cov_: dict[str, NDArray[np.float64]] = {}
         self.end_dwell_ratio_: dict[str, float] = {}
-        n_dims = None
+        n_dims: int | None = None
         all_durations = []
         units = []
         for task in self.tasks_:
@@ -558,14 +562,15 @@ class IntentionModel:
                 self.component_task_[name] = task
                 self.component_log_weight_[name] = float(np.log(len(idx) / len(ys)))
                 all_durations.append(pm.durations_)
+        assert n_dims is not None  # fit checked that demos is non-empty
         self.n_dims_ = int(n_dims)
         self._check_noise()
         self._check_dim_params()
         self.components_ = tuple(units)
         self._set_task_end_dwell_ratios()
         self.grid_ = duration_grid(np.concatenate(all_durations), self.n_durations)
-        self._chol_cache: dict[tuple[str, tuple[int, ...]], tuple] = {}
-        self._longest = None
+        self._chol_cache: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+        self._longest: float | None = None
         return self
 
     def _set_task_end_dwell_ratios(self) -> None:
@@ -892,6 +897,7 @@ class IntentionModel:
 
     def _ar_coefficients(self, tt: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         """Per-step AR(1) coefficients rho_t and innovation scales 1 / sqrt(1 - rho_t^2)."""
+        assert self.noise_time_constant is not None  # only called for AR(1) noise
         rho = np.exp(-np.diff(tt) / float(self.noise_time_constant))
         return rho, 1.0 / np.sqrt(1.0 - rho * rho)
 
@@ -1185,23 +1191,23 @@ class IntentionModel:
         """
         method = check_method(self.duration_method if method is None else method)
         obs_dims = list(range(self.n_dims_)) if obs_dims is None else [int(d) for d in obs_dims]
-        durs, ev = {}, []
+        durs, evidences = {}, []
         for unit in self.components_:
             est, e = self._estimate(unit, method, obs_dims, st)
             durs[unit] = est
-            ev.append(e)
-        ev = np.asarray(ev)
+            evidences.append(e)
+        ev = np.asarray(evidences)
         if self.components_ == self.tasks_:
             post = np.exp(ev - logsumexp(ev))
             return Recognition(self.tasks_, post, ev, durs)
         # a task's evidence is the mixture over its components (weights: their shares)
         ev = ev + np.array([self.component_log_weight_[u] for u in self.components_])
-        task_ev, best = [], {}
+        task_evidences, best = [], {}
         for task in self.tasks_:
             idx = [i for i, u in enumerate(self.components_) if self.component_task_[u] == task]
-            task_ev.append(logsumexp(ev[idx]))
+            task_evidences.append(logsumexp(ev[idx]))
             best[task] = self.components_[idx[int(np.argmax(ev[idx]))]]
-        task_ev = np.asarray(task_ev)
+        task_ev = np.asarray(task_evidences)
         post = np.exp(task_ev - logsumexp(task_ev))
         return Recognition(
             self.tasks_, post, task_ev, {k: durs[best[k]] for k in self.tasks_}, best
@@ -1320,7 +1326,14 @@ class IntentionModel:
         obs_dims: list[int],
         est: DurationEstimate,
         n_points: int,
-    ) -> tuple[NDArray[np.float64], ...]:
+    ) -> tuple[
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        float,
+        NDArray[np.float64],
+        NDArray[np.float64],
+    ]:
         pm = self.promps_[task]
         dur = est.duration_mean
         z_obs = np.minimum(phases_from_times(tt, dur, est.onset), 1.0)
@@ -1446,7 +1459,7 @@ class IntentionModel:
         method: str | None,
         task: str | None | object,
         n_points: int,
-    ) -> tuple[Recognition, Prediction | None]:
+    ) -> tuple[Recognition, Prediction]:
         """Recognition, then the prediction for ``task`` (a callable picks it from the result)."""
         _check_n_points(n_points)
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
@@ -1457,6 +1470,7 @@ class IntentionModel:
         task = rec.map_task if task is None else task
         if task not in self.tasks_:
             raise ValueError(f"unknown task {task!r}; tasks are {self.tasks_}")
+        task = cast("str", task)  # one of tasks_
         unit = rec.component(task)
         times, mean, cov, t_end, gm, gc = self._predict_task(
             unit, tt, yy, obs_dims, rec.durations[task], n_points

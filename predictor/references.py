@@ -21,7 +21,7 @@ the hand, then, from the release on (the contact flag drops), a Cartesian palm c
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,6 +39,9 @@ __all__ = [
     "ReleaseAgent",
     "min_jerk_path",
 ]
+
+#: Times (n,), positions (n, 3) and velocities (n, 3) of a planned path.
+_TimedPath = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 
 
 def min_jerk_path(
@@ -128,7 +131,7 @@ class ReleaseAgent:
         self.phase = "guided"
         self.release_time_: float | None = None
         self.task_: str | None = None
-        self._path: tuple | None = None
+        self._path: _TimedPath | None = None
 
     @property
     def chosen_task(self) -> str | None:
@@ -371,14 +374,15 @@ class NearestAgent(ReleaseAgent):
         p0 = obs[self.layout.palm_pos].copy()
         v = obs[self.layout.palm_vel].copy()
         if np.linalg.norm(v) < self.min_speed:
-            v = p0 - self._start
-        best, best_cos = None, -np.inf
+            v = p0 - cast("NDArray[np.float64]", self._start)  # set by act before it plans
+        best: str | None = None
+        best_cos = -np.inf
         for name, goal in self.targets.items():
             d = goal - p0
             c = float(d @ v) / max(float(np.linalg.norm(d) * np.linalg.norm(v)), 1e-12)
             if c > best_cos:
                 best, best_cos = name, c
-        goal = self.targets[best]
+        goal = self.targets[cast("str", best)]  # None only if every alignment is NaN
         dur = reach_duration(
             float(np.linalg.norm(goal - p0)), self.max_hand_speed, self.speed_fraction
         )

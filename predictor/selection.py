@@ -336,18 +336,18 @@ class SelectedModel:
         """
         if len(self.candidates) == 0:
             raise ValueError("candidates must hold at least one configuration, got none")
-        demos = {k: [np.asarray(y, float) for y in v] for k, v in demos.items()}
-        times = {k: [np.asarray(t, float) for t in v] for k, v in times.items()}
+        demo_arrays = {k: [np.asarray(y, float) for y in v] for k, v in demos.items()}
+        time_arrays = {k: [np.asarray(t, float) for t in v] for k, v in times.items()}
         scores = []
         for params in self.candidates:
             rec, rmse, logp = cross_validate(
-                dict(params), demos, times, self.n_folds, self.fractions, self.windows,
+                dict(params), demo_arrays, time_arrays, self.n_folds, self.fractions, self.windows,
                 with_rmse=self.rmse_weight > 0,
             )  # fmt: skip
             score = logp - (self.rmse_weight * rmse if self.rmse_weight > 0 else 0.0)
             scores.append((rec, rmse, logp, score))
         best = int(np.argmax([s[3] for s in scores]))
-        model = IntentionModel(**self.candidates[best]).fit(demos, times)
+        model = IntentionModel(**self.candidates[best]).fit(demo_arrays, time_arrays)
         # assigned together once the refit succeeded (a failed fit changes nothing)
         self.scores_, self.best_params_, self.model_ = scores, dict(self.candidates[best]), model
         return self

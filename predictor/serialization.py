@@ -52,7 +52,7 @@ import zipfile
 import zlib
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard, cast
 
 import numpy as np
 from numpy.lib.npyio import NpzFile
@@ -86,7 +86,7 @@ _MODEL_SETTINGS = ("grid_search", "adaptive_stride", "adaptive_margin")
 _PROMP_ARRAYS = ("weight_mean", "weight_cov", "noise", "durations", "onsets", "weights")
 _UNIT_ARRAYS = ("prior", "train_y", "train_t", "train_len")
 #: Keys of ``meta`` by class, with the version that requires them (None: always optional).
-_META_KEYS = {
+_META_KEYS: dict[str, dict[str, int | None]] = {
     "ProMP": {"format": 1, "version": 1, "class": 1, "params": 1, "n_dims": 1, "tasks": None},
     "IntentionModel": {
         "format": 1,
@@ -112,11 +112,12 @@ _BUILD_ERRORS = (
 
 
 # ---------------------------------------------------------------------- value checks
-def _is_int(v: object) -> bool:
+# The guards type numpy scalars as the builtin they stand for (the checks only need truthiness).
+def _is_int(v: object) -> TypeGuard[int]:
     return isinstance(v, int | np.integer) and not isinstance(v, bool | np.bool_)
 
 
-def _is_real(v: object) -> bool:
+def _is_real(v: object) -> TypeGuard[float]:
     return _is_int(v) or isinstance(v, float | np.floating)
 
 
@@ -324,7 +325,8 @@ def save_model(model: ProMP | IntentionModel, path: str | Path) -> Path:
     meta.update({"format": FORMAT, "version": VERSION})
     # written whole or not at all (an error half way leaves any earlier file untouched)
     with replaced_atomically(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
+        # mypy matches **arrays against savez's allow_pickle too (no key is named that)
+        np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)  # type: ignore[arg-type]
     return path
 
 
@@ -479,7 +481,7 @@ def _positive_definite(a: NDArray[np.float64], name: str) -> NDArray[np.float64]
         f"{float(np.max(np.abs(a - a.T))):.3g}",
     )
     try:
-        return np.linalg.cholesky(a)
+        return cast("NDArray[np.float64]", np.linalg.cholesky(a))
     except np.linalg.LinAlgError:
         low = float(np.linalg.eigvalsh(a).min())
         raise ValueError(
@@ -571,7 +573,7 @@ def _names(meta: dict[str, Any], key: str) -> list[str]:
         isinstance(value, list) and len(value) > 0 and all(isinstance(v, str) for v in value),
         f"meta {key!r}: expected a non-empty list of names, got {value!r}",
     )
-    return value
+    return cast("list[str]", value)
 
 
 def _model_from(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> IntentionModel:
@@ -666,9 +668,9 @@ def _model_from(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> Intentio
             f"array {pre + 'train_len'!r}: expected the lengths (>= 1) of the {pm.n_demos_} "
             f"training demonstrations, got {lens}",
         )
-        total = {"n": int(lens.sum())}
-        ty = _array(arrays, pre + "train_y", ("n", n_dims), total)
-        tt = _array(arrays, pre + "train_t", ("n",), total)
+        train_sizes = {"n": int(lens.sum())}
+        ty = _array(arrays, pre + "train_y", ("n", n_dims), train_sizes)
+        tt = _array(arrays, pre + "train_t", ("n",), train_sizes)
         cuts = np.cumsum(lens)[:-1]
         ys, ts = np.split(ty, cuts), np.split(tt, cuts)
         for i, t in enumerate(ts):

@@ -155,12 +155,15 @@ def tune_multi_task(
 
     if not grid:
         raise ValueError("grid must name at least one parameter to tune")
+    # cross_validate slices and subtracts the samples: array-likes such as lists become arrays
+    demo_arrays = {k: [np.asarray(y) for y in v] for k, v in demos.items()}
+    time_arrays = {k: [np.asarray(t) for t in v] for k, v in times.items()}
     keys = list(grid)
     scores = []
     for values in itertools.product(*(grid[k] for k in keys)):
         params = {**base, **dict(zip(keys, values, strict=True))}
         _, _, log_score = cross_validate(
-            params, demos, times, n_folds, fractions, windows, with_rmse=False
+            params, demo_arrays, time_arrays, n_folds, fractions, windows, with_rmse=False
         )
         scores.append((params, log_score))
     best = max(scores, key=lambda s: s[1])[0]

@@ -246,6 +246,7 @@ def transfer(
     """Score a model on recorded demonstrations (the ``--recordings`` mode)."""
     from predictor.evaluation import recognise_recordings
     from predictor.io import load_dataset
+    from predictor.recognition import IntentionModel
     from predictor.serialization import load_model
 
     if not args.model:
@@ -263,6 +264,11 @@ def transfer(
         if not folders or len(set(folders)) != len(folders):
             raise ValueError(f"--recordings needs distinct folders, got {args.recordings!r}")
         model = load_model(args.model)
+        if not isinstance(model, IntentionModel):
+            raise ValueError(
+                f"--model {args.model}: --recordings needs an IntentionModel (one ProMP per "
+                f"task, as fit_promps.py writes), got a {type(model).__name__}"
+            )
         feats = model_description(args.model).get("features")
         datasets = {folder: load_dataset(folder) for folder in folders}
         for folder, data in datasets.items():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import mujoco
@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from icub_collab_env.human import CALIBRATIONS, STYLES, ScriptedHuman, check_number
+from icub_collab_env.human import CALIBRATIONS, STYLES, HumanPlan, ScriptedHuman, check_number
 from icub_collab_env.model import ARM_JOINTS, BuildOptions, Marker, load_model
 from icub_collab_env.robot import (
     FIXED_QUAT,
@@ -508,8 +508,8 @@ class ICubCollabEnv(gym.Env):
         if max(sl.stop for sl in self.obs_slices.values()) != low.size:
             raise RuntimeError("observation_slices disagrees with the observation bounds")
 
-        self._renderer = None
-        self._viewer = None
+        self._renderer: mujoco.Renderer | None = None
+        self._viewer: mujoco.viewer.Handle | None = None
         self._target = 0
         self._released_at: float | None = None
         self._human_wrench = np.zeros(6)
@@ -620,7 +620,7 @@ class ICubCollabEnv(gym.Env):
             release_time=opts.get("release_time"),
             full_demo=opts["full_demo"],
             release_range=self.release_range,
-            target=spec.human_v1[self._target] if v1 else None,
+            target=spec.human_v1[self._target] if v1 and spec.human_v1 is not None else None,
             start_z=start_z if v1 else None,
         )
         self._released_at = None
@@ -665,10 +665,10 @@ class ICubCollabEnv(gym.Env):
                 "call reset() before step(): no episode has started (or the last reset failed, "
                 "or the simulation went unstable)"
             )
-        a = np.asarray(action)
-        if a.dtype.kind not in "biuf":
-            raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
-        a = a.astype(np.float64)
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "biuf":
+            raise ValueError(f"action must be real numbers, got dtype {raw.dtype} ({action!r})")
+        a = raw.astype(np.float64)
         if a.shape != self.action_space.shape:
             raise ValueError(
                 f"expected an action of shape {self.action_space.shape}, got {a.shape}"
@@ -802,7 +802,7 @@ class ICubCollabEnv(gym.Env):
 
     def _get_info(self, terms: dict[str, float], action_ignored: bool) -> dict[str, Any]:
         arm = self.arm
-        plan = self.human.plan_
+        plan = cast("HumanPlan", self.human.plan_)  # planned by reset
         t = float(self.data.time)
         holding = self.human.holding(t)
         dist = float(np.linalg.norm(arm.palm_pos - self._goal))

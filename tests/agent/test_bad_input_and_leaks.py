@@ -130,6 +130,26 @@ def test_transfer_check_fractions_folders_and_its_configuration(tmp_path, height
     assert meta["recordings"] == [str(demos)] and meta["model"] == str(model)
 
 
+def test_transfer_check_refuses_a_single_promp(tmp_path, heights_model):
+    """A single ProMP file crashed the --recordings mode with an AttributeError traceback."""
+    demos, model = tmp_path / "demos", tmp_path / "promp.npz"
+    collect_demos.collect(HEIGHTS, 2, 0, demos, progress=False)
+    save_model(heights_model.promps_["top"], model)
+    res = cli("evaluate.py", "--recordings", demos, "--model", model, "--release", 0.4)
+    assert res.returncode == 2, res.stderr
+    assert "needs an IntentionModel" in res.stderr and "got a ProMP" in res.stderr
+
+
+def test_progress_label_of_an_env_built_without_gym_make():
+    """evaluate(progress=True) read env.spec.id, None for an env not made by gym.make."""
+    from icub_collab_env.envs.collab_v0 import ICubCollabEnv
+
+    env = gym.wrappers.TimeLimit(ICubCollabEnv(task="heights"), 5)
+    assert env.spec is None
+    (res,) = evaluate(env, {"hold": HoldAgent()}, [0.5], 1, progress=True)
+    assert res.agent == "hold"
+
+
 def test_a_missing_config_file_is_a_clear_error(tmp_path):
     with pytest.raises(ValueError, match="expected a YAML config file.*could not read"):
         load_config(str(tmp_path / "none.yaml"), HEIGHTS)

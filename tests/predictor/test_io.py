@@ -88,6 +88,13 @@ def test_missing_file_and_empty_folder(tmp_path):
         load_dataset(tmp_path)
 
 
+def test_a_folder_named_like_a_record_is_a_format_error(tmp_path):
+    """A directory called record1.txt crashed with AttributeError ('NoneType' ... 'group')."""
+    (tmp_path / "record1.txt").mkdir()
+    with pytest.raises(RecordingFormatError, match="expected a state:o port folder"):
+        load_recordings(tmp_path)
+
+
 def test_save_record_round_trip(tmp_path):
     _write_record(tmp_path / "a" / "record0.txt", placeholder_rows=(3, 4))
     rec = load_record(tmp_path / "a" / "record0.txt")

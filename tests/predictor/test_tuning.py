@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from synthetic_reaches import reach
 
-from predictor.tuning import tune_single_task
+from predictor.tuning import tune_multi_task, tune_single_task
 
 
 def _demos(rng, n=12):
@@ -56,3 +56,24 @@ def test_multi_task_tuning_prefers_a_calibrated_noise():
     # a 1 m noise makes every task equally likely (log score log 1/3); 1e-5 separates them
     assert res.best_params["noise"] == 1e-5
     assert res.scores[1][1] == pytest.approx(np.log(1 / 3), abs=0.05)
+
+
+def test_multi_task_tuning_takes_lists_as_its_signature_says():
+    """Nested lists (array-likes) crashed in the cross-validation ('list' - 'float')."""
+    rng = np.random.default_rng(2)
+    demos, times = {}, {}
+    for task, goal in (("a", [0.1, 0.0, 0.15]), ("b", [-0.1, 0.05, 0.1])):
+        demos[task], times[task] = [], []
+        for _ in range(6):
+            t, y = reach(np.array(goal) * (1 + 0.05 * rng.standard_normal(3)),
+                         np.exp(rng.normal(np.log(0.8), 0.2)), 0.2, rng=rng)  # fmt: skip
+            demos[task].append(y)
+            times[task].append(t)
+    base, grid = dict(onset_threshold=0.005, n_basis=6), dict(noise=(1e-6, 1e-3))
+    arrays = tune_multi_task(demos, times, base, grid, n_folds=3)
+    lists = tune_multi_task(
+        {k: [y.tolist() for y in v] for k, v in demos.items()},
+        {k: [t.tolist() for t in v] for k, v in times.items()},
+        base, grid, n_folds=3,
+    )  # fmt: skip
+    assert lists.scores == arrays.scores and lists.best_params == arrays.best_params

@@ -38,7 +38,8 @@ class RBFBasis:
         Number M of basis functions per dimension (at least 2).
     width : float or None
         Variance ``h`` of each Gaussian. ``None`` picks ``1 / M**2`` for the ``"2017"`` layout
-        and ``(spacing / 2)**2 * 2`` (neighbours cross at about 0.6 of the peak) otherwise.
+        and ``(spacing / 2)**2 * 2`` otherwise (neighbours cross at exp(-1/4), about 0.78 of
+        the peak).
     layout : {"uniform", "2017"}
         ``"uniform"`` places the centres at ``linspace(0, 1, M)``; ``"2017"`` reproduces the
         2017 code: centres ``(i - 1) / M`` for ``i = 1..M`` and ``h = 1 / M**2``.

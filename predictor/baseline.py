@@ -18,7 +18,6 @@ References
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -120,9 +119,13 @@ class Baseline2017:
                 sq = float(((aligned - yy) ** 2).sum())
                 if sq < best[0]:
                     best = (sq, float(dur), aligned)
-            # set unless no candidate's squared distance is below inf
-            best_dur = cast("float", best[1])
-            dist_list.append(float(np.abs(cast("NDArray[np.float64]", best[2]) - yy).mean()))
+            best_dur, best_mean = best[1], best[2]
+            if best_dur is None or best_mean is None:
+                raise ValueError(
+                    f"every squared distance to the mean of task {task!r} overflowed: expected "
+                    f"observations of a reach (metres), got values up to {np.abs(yy).max():.3g}"
+                )
+            dist_list.append(float(np.abs(best_mean - yy).mean()))
             durs[task] = DurationEstimate(
                 "2017", best_dur, best_dur, 0.0, np.unique(pm.durations_), np.zeros(1)
             )

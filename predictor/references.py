@@ -382,7 +382,12 @@ class NearestAgent(ReleaseAgent):
             c = float(d @ v) / max(float(np.linalg.norm(d) * np.linalg.norm(v)), 1e-12)
             if c > best_cos:
                 best, best_cos = name, c
-        goal = self.targets[cast("str", best)]  # None only if every alignment is NaN
+        if best is None:  # every alignment is NaN
+            raise ValueError(
+                "nearest needs a finite palm position and velocity to align the motion with the "
+                f"targets, got position {p0} and motion direction {v}"
+            )
+        goal = self.targets[best]
         dur = reach_duration(
             float(np.linalg.norm(goal - p0)), self.max_hand_speed, self.speed_fraction
         )

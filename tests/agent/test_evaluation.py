@@ -84,6 +84,19 @@ def test_reference_agents_basic_behaviour():
         NearestAgent({})
 
 
+def test_nearest_refuses_a_non_finite_motion():
+    """NaN palm position or velocity made every alignment NaN: a KeyError(None) came out."""
+    env = gym.make(HEIGHTS)
+    agent = make_agent("nearest", env)
+    obs, _ = env.reset(seed=0, options={"target": 0, "release_fraction": 0.3})
+    agent.reset()
+    agent.act(obs)  # remembers the start
+    bad = np.array(obs, dtype=np.float64)
+    bad[agent.layout.palm_vel] = np.nan
+    with pytest.raises(ValueError, match="nearest needs a finite palm position and velocity"):
+        agent.plan(bad, 1.0)
+
+
 def test_make_agent_bad_names(heights_model):
     env = gym.make(HEIGHTS)
     with pytest.raises(ValueError, match="unknown agent"):

@@ -59,3 +59,13 @@ def test_fit_refuses_a_bad_noise():
     demos, times = dataset(np.random.default_rng(1), n=3)
     with pytest.raises(ValueError, match="noise variances must be finite and > 0, got nan"):
         Baseline2017(noise=np.nan).fit(demos, times)
+
+
+def test_predict_refuses_observations_whose_distances_overflow(fitted):
+    """Finite values near 1e160 overflowed every squared distance: a TypeError on None came."""
+    base, _, t, y = fitted
+    with (
+        np.errstate(over="ignore"),
+        pytest.raises(ValueError, match="squared distance .* overflowed"),
+    ):
+        base.predict(t, y * 1e160 + np.linspace(0.0, 1e160, y.shape[0])[:, None])

@@ -29,7 +29,7 @@ demo: setup
 lint: setup
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(VENV)/bin/mypy predictor icub_collab_env
+	$(VENV)/bin/mypy predictor icub_collab_env scripts
 
 # pytest exits 5 when the selection is empty: that is not a failure.
 test: lint

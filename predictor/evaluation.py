@@ -14,7 +14,7 @@ Only agents that declare ``uses_info = True`` (the oracle) are shown ``info``, t
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, cast
 
@@ -693,7 +693,7 @@ def load_config(path: str | None, env_id: str) -> dict[str, Any]:
 
 def recognise_recordings(
     model: Any,
-    dataset: dict[str, Sequence[Any]],
+    dataset: Mapping[str, Sequence[Any]],
     fractions: Sequence[float],
     features: Sequence[str] = ("position",),
 ) -> list[dict[str, Any]]:

@@ -29,6 +29,7 @@ import itertools
 import json
 import warnings
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -109,7 +110,8 @@ def fit_style(style: str, data: Path, a_grid, b_grid, n: int, seed: int, progres
     task, env_id, person = PEOPLE[style]
     rec = recorded_targets(data, task, person)
     env = gym.make(env_id)
-    base = env.unwrapped.human.styles[style]
+    sim: Any = env.unwrapped  # the ICubCollabEnv (its scripted human)
+    base = sim.human.styles[style]
     cands = list(itertools.product(a_grid, b_grid))
     it = tqdm(cands, desc=style, disable=not progress)
     scores = []

@@ -30,6 +30,7 @@ import platform
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -154,7 +155,7 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     env = make_env(env_id)
     res = run_episode(env, agent, seed, {"target": target, "release_fraction": release},
                       agent_name="promp", release=release, record=True)  # fmt: skip
-    u = env.unwrapped
+    u: Any = env.unwrapped  # the ICubCollabEnv (its dt and success radius)
     spec = task_spec(env)
     dt = u.dt
     traj = np.array(res.path)

@@ -27,6 +27,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -45,12 +46,12 @@ from predictor.tuning import tune_multi_task, tune_single_task
 #: predictor.ensemble.PooledModel); "select" chooses one of them inside every leave-one-out
 #: fold by cross-validation on the training demonstrations only
 #: (predictor.selection.SelectedModel, score = mean log posterior of the true task).
-BEST_CANDIDATES = [
+BEST_CANDIDATES: list[dict[str, Any]] = [
     dict(n_basis=12, noise=1e-5, onset_threshold=0.005, onset_prior=True, relative_to_start=True),
     dict(n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False),
 ]
 #: The 2017 framework (phase from the start of the recording) with the named estimators.
-PAPER = dict(
+PAPER: dict[str, Any] = dict(
     n_basis=12, noise=1e-5, onset_threshold=None, onset_prior=False, relative_to_start=False
 )
 
@@ -67,7 +68,9 @@ INNER_FOLDS = 10
 HYPER_SOURCE = "fixed (M = 12, noise 1e-5, onset 5 mm; chosen after looking at seed-data results)"
 
 #: Grid searched on the --hyper-from demonstrations (never on the evaluated datasets).
-TUNING_GRID = dict(n_basis=(8, 12, 16), noise=(1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4))
+TUNING_GRID: dict[str, tuple[float, ...]] = dict(
+    n_basis=(8, 12, 16), noise=(1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4)
+)
 ONSET_GRID = (0.003, 0.005, 0.01)
 TUNED_KEYS = ("n_basis", "noise", "onset_threshold")
 #: Optional second tuning stage (--tau-grid): correlated (OU) observation noise.
@@ -102,9 +105,9 @@ def tune_hyperparameters(folder: Path) -> str:
         if not paths:
             raise SystemExit(f"--hyper-from {folder}: no record*.txt files found")
         recs = [load_record(p) for p in paths]
-        demos, times = [r.position for r in recs], [r.time for r in recs]
-        on = tune_single_task(demos, times, onset_base, onset_grid)
-        st = tune_single_task(demos, times, start_base, TUNING_GRID)
+        positions, stamps = [r.position for r in recs], [r.time for r in recs]
+        on = tune_single_task(positions, stamps, onset_base, onset_grid)
+        st = tune_single_task(positions, stamps, start_base, TUNING_GRID)
         how = f"{len(recs)} single-class demonstrations, 5-fold predictive likelihood"
     onset_params = {**BEST_CANDIDATES[0], **{k: on.best_params[k] for k in TUNED_KEYS}}
     start_params = {**PAPER, "n_basis": st.best_params["n_basis"], "noise": st.best_params["noise"]}

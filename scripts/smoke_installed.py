@@ -12,6 +12,8 @@ import tempfile
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ["ICUB_COLLAB_CACHE"] = tempfile.mkdtemp(prefix="icub_collab_smoke_")
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 
@@ -23,6 +25,7 @@ print("icub_collab_env", icub_collab_env.__version__, "from", icub_collab_env.__
 print("predictor", predictor.__version__, "from", predictor.__file__)
 
 env = gym.make("icub_collab_env/FLT-v0")
+sim: Any = env.unwrapped  # the ICubCollabEnv (its arm)
 obs, info = env.reset(seed=0, options={"target": "left", "release_fraction": 0.4})
 assert env.observation_space.contains(obs)
 phases = set()
@@ -40,15 +43,15 @@ for task in ("front", "left", "top"):
         env.reset(seed=10 + seed, options={"target": task, "full_demo": True})
         path = []
         for _ in range(140):
-            _, _, _, _, info = env.step(np.zeros(3, dtype=np.float32))
-            path.append(env.unwrapped.arm.palm_pos.copy())
+            env.step(np.zeros(3, dtype=np.float32))
+            path.append(sim.arm.palm_pos.copy())
         demos[task].append(np.asarray(path))
 model = IntentionModel(n_basis=8).fit(demos, dt=0.01)
 env.reset(seed=99, options={"target": "top", "full_demo": True})
-path = [env.unwrapped.arm.palm_pos.copy()]
+path = [sim.arm.palm_pos.copy()]
 for _ in range(60):
     env.step(np.zeros(3, dtype=np.float32))
-    path.append(env.unwrapped.arm.palm_pos.copy())
+    path.append(sim.arm.palm_pos.copy())
 times = 0.01 * np.arange(len(path))
 rec = model.recognise(times, np.asarray(path))
 print("recognised", rec.map_task, "with confidence", round(float(rec.confidence), 3))

@@ -126,9 +126,10 @@ class Baseline2017:
                     f"observations of a reach (metres), got values up to {np.abs(yy).max():.3g}"
                 )
             dist_list.append(float(np.abs(best_mean - yy).mean()))
-            durs[task] = DurationEstimate(
-                "2017", best_dur, best_dur, 0.0, np.unique(pm.durations_), np.zeros(1)
-            )
+            grid = np.unique(pm.durations_)
+            # a point choice: all the mass on the chosen training duration, shape (J,) as the grid
+            point = np.where(grid == best_dur, 0.0, -np.inf)
+            durs[task] = DurationEstimate("2017", best_dur, best_dur, 0.0, grid, point)
         dists = np.asarray(dist_list)
         post = np.zeros(len(self.tasks_))
         post[int(np.argmin(dists))] = 1.0

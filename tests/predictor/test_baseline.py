@@ -69,3 +69,12 @@ def test_predict_refuses_observations_whose_distances_overflow(fitted):
         pytest.raises(ValueError, match="squared distance .* overflowed"),
     ):
         base.predict(t, y * 1e160 + np.linspace(0.0, 1e160, y.shape[0])[:, None])
+
+
+def test_duration_estimate_is_a_point_mass_on_the_grid_of_training_durations(fitted):
+    """log_posterior had shape (1,) where DurationEstimate documents (J,), like its grid."""
+    base, _, t, y = fitted
+    for est in base.predict(t, y).recognition.durations.values():
+        assert est.log_posterior.shape == est.grid.shape
+        assert np.exp(est.log_posterior).sum() == 1.0
+        assert est.grid[np.argmax(est.log_posterior)] == est.duration

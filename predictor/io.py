@@ -208,7 +208,7 @@ def _check_increasing(path: Path, time: NDArray[np.float64], line_numbers: list[
         i = int(bad[0]) + 1
         raise RecordingFormatError(
             f"{path}, line {line_numbers[i]}: expected strictly increasing time stamps, "
-            f"got {time[i]!r} after {time[i - 1]!r}"
+            f"got {float(time[i])!r} after {float(time[i - 1])!r}"
         )
 
 

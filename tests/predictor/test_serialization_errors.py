@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from model_files import edit_array, rewrite, set_meta
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.ensemble import PooledModel
@@ -40,28 +41,6 @@ def block() -> tuple[np.ndarray, np.ndarray]:
 @pytest.fixture
 def saved(model, tmp_path) -> Path:
     return save_model(model, tmp_path / "model.npz")
-
-
-def rewrite(
-    src: Path,
-    dst: Path,
-    meta: Callable[[dict], object] | None = None,
-    arrays: Callable[[dict], None] | None = None,
-) -> Path:
-    """Write a copy of the model file ``src`` to ``dst`` with its meta and arrays edited.
-
-    ``meta`` receives the decoded meta dict and edits it in place (or returns a replacement);
-    ``arrays`` edits the dict of the other arrays in place.
-    """
-    raw = dict(np.load(src, allow_pickle=False))
-    decoded = json.loads(str(raw.pop("meta")))
-    if meta is not None:
-        replaced = meta(decoded)
-        decoded = decoded if replaced is None else replaced
-    if arrays is not None:
-        arrays(raw)
-    np.savez(dst, meta=np.array(json.dumps(decoded)), **raw)
-    return dst
 
 
 def assert_same_predictions(a: IntentionModel, b: IntentionModel, block) -> None:
@@ -189,16 +168,10 @@ def test_numpy_valued_parameters_round_trip(block, tmp_path):
 
 
 # ---------------------------------------------------------------------- B7: damaged files
-def _set(key: str, value: object) -> Callable[[dict], None]:
-    return lambda m: m.__setitem__(key, value)
 
 
 def _param(key: str, value: object) -> Callable[[dict], None]:
     return lambda m: m["params"].__setitem__(key, value)
-
-
-def _edit(key: str, fn: Callable[[np.ndarray], np.ndarray]) -> Callable[[dict], None]:
-    return lambda a: a.__setitem__(key, fn(a[key]))
 
 
 def _asymmetric(c: np.ndarray) -> np.ndarray:
@@ -216,7 +189,7 @@ DAMAGED = {
     "meta without class": (_drop("class"), None, r"'class': expected one of .*got None"),
     "meta a JSON list": (lambda m: [1, 2], None, "expected a JSON object, got a JSON array"),
     "meta without params": (_drop("params"), None, r"missing keys \['params'\]"),
-    "unknown meta key": (_set("extra", 1), None, r"unknown keys \['extra'\]"),
+    "unknown meta key": (set_meta("extra", 1), None, r"unknown keys \['extra'\]"),
     "unknown param": (_param("bogus", 1), None, r"unknown IntentionModel parameters \['bogus'\]"),
     "bad param": (_param("duration_method", "foo"), None, "'duration_method': expected one of"),
     "bad bool param": (_param("onset_prior", 1), None, "'onset_prior': expected true or false"),
@@ -226,7 +199,11 @@ DAMAGED = {
         None,
         r"parameter: recognition_dims must be distinct dimension indices in \[0, 3\) .*\[0, 7\]",
     ),
-    "n_dims wrong": (_set("n_dims", 2), None, r"expected shape \(12,\) \(n_basis 6 x n_dims 2\)"),
+    "n_dims wrong": (
+        set_meta("n_dims", 2),
+        None,
+        r"expected shape \(12,\) \(n_basis 6 x n_dims 2\)",
+    ),
     "tasks short": (
         lambda m: m.__setitem__("tasks", m["tasks"][:2]),
         None,
@@ -248,8 +225,12 @@ DAMAGED = {
         r"expected one task per component \(3\), got 2",
     ),
     "log weights": (_log_weights, None, "expected the shares of task 'a'.*sum to 1"),
-    "known duration type": (_set("known_duration", "yes"), None, "expected null, true or false"),
-    "known duration grid": (_set("known_duration", True), None, "one known duration.*got 15"),
+    "known duration type": (
+        set_meta("known_duration", "yes"),
+        None,
+        "expected null, true or false",
+    ),
+    "known duration grid": (set_meta("known_duration", True), None, "one known duration.*got 15"),
     "bad setting": (
         lambda m: m["settings"].__setitem__("grid_search", "coarse"),
         None,
@@ -259,73 +240,75 @@ DAMAGED = {
     "missing cov": (None, lambda a: a.pop("task1/weight_cov"), "missing array 'task1/weight_cov'"),
     "non-PD cov": (
         None,
-        _edit("task0/weight_cov", np.negative),
+        edit_array("task0/weight_cov", np.negative),
         "'task0/weight_cov': expected a positive definite covariance, got smallest eigenvalue",
     ),
     "asymmetric cov": (
         None,
-        _edit("task1/weight_cov", _asymmetric),
+        edit_array("task1/weight_cov", _asymmetric),
         "'task1/weight_cov': expected a symmetric covariance",
     ),
     "short mean": (
         None,
-        _edit("task0/weight_mean", lambda w: w[:5]),
+        edit_array("task0/weight_mean", lambda w: w[:5]),
         r"'task0/weight_mean': expected shape \(18,\) \(n_basis 6 x n_dims 3\), got \(5,\)",
     ),
     "NaN mean": (
         None,
-        _edit("task0/weight_mean", lambda w: w * np.nan),
+        edit_array("task0/weight_mean", lambda w: w * np.nan),
         "'task0/weight_mean': expected finite values, got 18 NaN or infinite of 18",
     ),
     "inf grid": (
         None,
-        _edit("grid", lambda g: np.r_[g[:-1], np.inf]),
+        edit_array("grid", lambda g: np.r_[g[:-1], np.inf]),
         "'grid': expected finite values, got 1 NaN",
     ),
-    "unsorted grid": (None, _edit("grid", lambda g: g[::-1]), "'grid': expected increasing"),
+    "unsorted grid": (None, edit_array("grid", lambda g: g[::-1]), "'grid': expected increasing"),
     "NaN train": (
         None,
-        _edit("task2/train_y", lambda y: np.where(np.arange(y.shape[0])[:, None] == 3, np.nan, y)),
+        edit_array(
+            "task2/train_y", lambda y: np.where(np.arange(y.shape[0])[:, None] == 3, np.nan, y)
+        ),
         "'task2/train_y': expected finite values, got 3 NaN",
     ),
     "train lengths": (
         None,
-        _edit("task0/train_len", lambda n: n + 1),
+        edit_array("task0/train_len", lambda n: n + 1),
         r"'task0/train_y': expected shape \(\d+, 3\), got",
     ),
     "prior 3 values": (
         None,
-        _edit("task0/prior", lambda p: p[:3]),
+        edit_array("task0/prior", lambda p: p[:3]),
         r"'task0/prior': expected 6 values \(the model's joint onset/duration prior.*got shape",
     ),
     "prior 2 values": (
         None,
-        _edit("task1/prior", lambda p: p[:2]),
+        edit_array("task1/prior", lambda p: p[:2]),
         r"'task1/prior': expected 6 values .*got shape \(2,\)",
     ),
     "prior cov": (
         None,
-        _edit("task0/prior", lambda p: np.r_[p[:2], -1.0, 0.0, 0.0, 1.0]),
+        edit_array("task0/prior", lambda p: np.r_[p[:2], -1.0, 0.0, 0.0, 1.0]),
         "'task0/prior': expected a positive definite covariance",
     ),
     "noise length": (
         None,
-        _edit("task0/noise", lambda v: v[:2]),
+        edit_array("task0/noise", lambda v: v[:2]),
         r"'task0/noise': expected shape \(3,\) \(n_dims 3\), got \(2,\)",
     ),
     "negative durations": (
         None,
-        _edit("task1/durations", np.negative),
+        edit_array("task1/durations", np.negative),
         "'task1/durations': expected durations > 0",
     ),
     "weights rows": (
         None,
-        _edit("task0/weights", lambda w: w[:-1]),
+        edit_array("task0/weights", lambda w: w[:-1]),
         r"'task0/durations': expected shape \(3,\), got \(4,\)",
     ),
     "integer lengths": (
         None,
-        _edit("task0/train_len", lambda n: n.astype(float)),
+        edit_array("task0/train_len", lambda n: n.astype(float)),
         "'task0/train_len': expected integers, got dtype float64",
     ),
     "extra array": (None, lambda a: a.__setitem__("task9/prior", np.zeros(2)), "unexpected arr"),
@@ -387,13 +370,17 @@ def test_damaged_promp_file_is_refused(tmp_path):
     demos = [np.c_[np.linspace(0, 1, 30) * (1 + 0.1 * rng.standard_normal())] for _ in range(3)]
     path = save_model(ProMP(n_basis=5).fit(demos), tmp_path / "p.npz")
     cases = {
-        "cov": (None, _edit("weight_cov", np.negative), "'weight_cov': expected a positive def"),
-        "nan": (None, _edit("noise", lambda v: v * np.nan), "'noise': expected finite values"),
+        "cov": (
+            None,
+            edit_array("weight_cov", np.negative),
+            "'weight_cov': expected a positive def",
+        ),
+        "nan": (None, edit_array("noise", lambda v: v * np.nan), "'noise': expected finite values"),
         "param": (_param("ridge", -1.0), None, "'ridge': expected a finite number >= 0"),
         "noise param": (_param("noise", [1.0, 2.0]), None, "'noise': expected one variance or 1"),
         "shape": (
             None,
-            _edit("weights", lambda w: w[:, :3]),
+            edit_array("weights", lambda w: w[:, :3]),
             r"'weights': expected shape \(N, 5\)",
         ),
     }
@@ -409,7 +396,9 @@ def test_failed_load_changes_nothing(tmp_path):
     tuned = IntentionModel(**CFG).fit(demos, times)
     tuned.grid_search, tuned.adaptive_stride = "adaptive", 5
     path = save_model(tuned, tmp_path / "tuned.npz")
-    bad = rewrite(path, tmp_path / "bad.npz", arrays=_edit("task2/weight_mean", lambda w: w[:1]))
+    bad = rewrite(
+        path, tmp_path / "bad.npz", arrays=edit_array("task2/weight_mean", lambda w: w[:1])
+    )
     with pytest.raises(ValueError, match="task2/weight_mean"):
         load_model(bad)
     assert (IntentionModel.grid_search, IntentionModel.adaptive_stride) == ("exhaustive", 3)

@@ -74,6 +74,15 @@ _STATE_DIR_RE = re.compile(r"^state:o(_\d+)?$")
 _WRENCH_DIR_RE = re.compile(r"^cartesianEndEffectorWrench:o(_\d+)?$")
 
 
+def _describe(path: Path) -> str:
+    """Name what is at ``path`` for error messages: a missing path, a folder or a file."""
+    if path.is_dir():
+        return f"the folder {path}"
+    if path.exists():
+        return f"the file {path}"
+    return f"missing path {path}"
+
+
 class RecordingFormatError(ValueError):
     """A demonstration file or folder does not have the expected format."""
 
@@ -251,7 +260,7 @@ def load_record(path: str | Path, task: str | None = None) -> Recording:
     """
     path = Path(path)
     if not path.is_file():
-        raise RecordingFormatError(f"expected a record<k>.txt file, got missing path {path}")
+        raise RecordingFormatError(f"expected a record<k>.txt file, got {_describe(path)}")
     data, line_numbers = _parse_numeric_lines(path, _N_RECORD_COLUMNS)
     time = data[:, 0]
     _check_increasing(path, time, line_numbers)
@@ -529,7 +538,7 @@ def load_recordings(folder: str | Path, task: str | None = None) -> list[Recordi
     """
     folder = Path(folder)
     if not folder.is_dir():
-        raise RecordingFormatError(f"expected a folder of recordings, got missing path {folder}")
+        raise RecordingFormatError(f"expected a folder of recordings, got {_describe(folder)}")
     paths = find_recordings(folder)
     if not paths:
         raise RecordingFormatError(
@@ -572,7 +581,7 @@ def load_dataset(
     """
     root = Path(root)
     if not root.is_dir():
-        raise RecordingFormatError(f"expected a dataset folder, got missing path {root}")
+        raise RecordingFormatError(f"expected a dataset folder, got {_describe(root)}")
     # hidden folders (.git, .ipynb_checkpoints, ...) are task folders only if they hold
     # recordings; every other sub-folder is a task folder and must hold one
     folders = {

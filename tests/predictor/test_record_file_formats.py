@@ -217,3 +217,19 @@ def test_time_stamp_error_shows_the_numbers_as_written(tmp_path):
         load_record(path)
     assert str(err.value).endswith("line 3: expected strictly increasing time stamps, got 0.01 "
                                    "after 0.01"), str(err.value)  # fmt: skip
+
+
+def test_a_path_of_the_wrong_kind_is_named_as_what_it_is(tmp_path):
+    """A folder given as a record file (or a file given as a folder) is reported as that
+    folder or file, not as a missing path."""
+    folder = tmp_path / "record0.txt"
+    folder.mkdir()
+    with pytest.raises(RecordingFormatError, match=r"record<k>.txt file, got the folder .*"):
+        load_record(folder)
+    path = _write(tmp_path / "top" / "record1.txt", _table())
+    with pytest.raises(RecordingFormatError, match=r"folder of recordings, got the file .*"):
+        load_recordings(path)
+    with pytest.raises(RecordingFormatError, match=r"dataset folder, got the file .*"):
+        load_dataset(path)
+    with pytest.raises(RecordingFormatError, match=r"dataset folder, got missing path .*"):
+        load_dataset(tmp_path / "absent")

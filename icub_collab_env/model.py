@@ -455,8 +455,13 @@ def check_model(model: mujoco.MjModel) -> None:
     Raises
     ------
     ValueError
-        If the arm does not have exactly the seven hinge joints, or the root link is not at the
-        world origin with the world orientation.
+        If the arm does not have exactly the seven hinge joints.
+
+    Notes
+    -----
+    That the root link is at the world frame is checked by :func:`build_spec`, before
+    compiling: the compiler fuses the static ``root_link`` into the world body, so it no longer
+    exists in the compiled model.
     """
     names = [model.joint(i).name for i in range(model.njnt)]
     if tuple(names) != ARM_JOINTS:
@@ -464,15 +469,6 @@ def check_model(model: mujoco.MjModel) -> None:
     for i in range(model.njnt):
         if int(model.jnt_type[i]) != int(mujoco.mjtJoint.mjJNT_HINGE):
             raise ValueError(f"joint {names[i]} is not a hinge")
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "root_link")
-    if bid >= 0:
-        if not (
-            np.allclose(data.xpos[bid], 0, atol=1e-9)
-            and np.allclose(data.xmat[bid], np.eye(3).ravel(), atol=1e-9)
-        ):
-            raise ValueError("root_link is not at the world frame")
 
 
 def timed_load(options: BuildOptions | None = None) -> tuple[mujoco.MjModel, float]:

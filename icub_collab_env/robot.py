@@ -339,7 +339,8 @@ class CartesianController:
     Each control step it computes a joint velocity that moves the palm toward a reference
     position (damped least squares), adds in the null space of the position task the velocity
     that turns the palm toward the reference orientation, then a joint-limit repulsion in the
-    remaining null space. Joints at a limit that the solution would drive further in are removed
+    null space of the position task (it leaves the palm position, up to the damping, but may
+    turn the palm). Joints at a limit that the solution would drive further in are removed
     from the Jacobians and the solution recomputed (active set). The result is scaled to the
     joint velocity limits and tracked with a
     computed-torque PD law clipped to the motor torque limits. Gravity is compensated by the
@@ -424,7 +425,8 @@ class CartesianController:
             # Null space of the (damped) position task, restricted to the free joints.
             null = free[:, None] * (eye - jpinv @ jp)
             qd = qd + null @ _dls(jr @ null, vr - jr @ qd, 0.1)
-            # Joint-limit repulsion in what is left (it never moves the palm).
+            # Joint-limit repulsion in the position task's null space: it leaves the palm
+            # position (up to the damping) but may turn the palm.
             qd = qd + null @ (2.0 * push * free)
             blocked = ((lo < 1e-3) & (qd < 0.0)) | ((hi < 1e-3) & (qd > 0.0))
             if not blocked.any():

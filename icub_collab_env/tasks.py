@@ -2,8 +2,8 @@
 
 Positions are in the iCub root frame (m) and come from the 2017 recording worlds and recorded
 mean points (seed-data README). A target's *goal* is its nominal stopping point, the recorded
-mean end point of its class (3-6 cm in front of and above the sphere centre), since that is where
-people put the hand when they meant that target.
+mean end point of its class (2.7-5.9 cm from the sphere centre, in front of it and 1-5 cm above
+it), since that is where people put the hand when they meant that target.
 """
 
 from __future__ import annotations

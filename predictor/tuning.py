@@ -110,7 +110,12 @@ def tune_single_task(
                     ev = model.recognise(t[:k], y[:k]).log_evidence[0]
                     total += float(ev) / k
                     count += 1
-        scores.append((params, total / max(count, 1)))
+        if count == 0:
+            raise ValueError(
+                "no held-out block to score: every fraction and window leaves fewer than two "
+                "samples of each demonstration to predict"
+            )
+        scores.append((params, total / count))
     best = max(scores, key=lambda s: s[1])[0]
     return TuningResult(dict(best), scores)
 

@@ -7,10 +7,12 @@ the fitted arrays; these helpers decode it, apply an edit and write the damaged 
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 
 def rewrite(
@@ -43,3 +45,22 @@ def set_meta(key: str, value: object) -> Callable[[dict], None]:
 def edit_array(key: str, fn: Callable[[np.ndarray], np.ndarray]) -> Callable[[dict], None]:
     """An edit of the arrays that replaces the array ``key`` by ``fn`` of a copy of it."""
     return lambda a: a.__setitem__(key, fn(np.array(a[key])))
+
+
+def assert_refused(
+    saved: Path,
+    dst: Path,
+    meta: Callable[[dict], object] | None,
+    arrays: Callable[[dict], None] | None,
+    pattern: str,
+) -> None:
+    """Check that ``load_model`` refuses the damaged copy of ``saved`` with a ValueError whose
+    message starts with the file's path and, after it, matches ``pattern``."""
+    from predictor.serialization import load_model
+
+    path = rewrite(saved, dst, meta, arrays)
+    with pytest.raises(ValueError) as err:
+        load_model(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: "), message
+    assert re.search(pattern, message[len(f"{path}: ") :]), message

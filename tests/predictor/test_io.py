@@ -70,6 +70,12 @@ def test_recording_arrays_are_read_only(tmp_path):
         ("0 " * 13 + "\n", "expected at least 2 samples, got 1"),
         ("", "expected at least 2 samples, got 0"),
         ("0.02 " * 13 + "\n" + "0.01 " * 13 + "\n", "strictly increasing"),
+        # the line is the file's line, blank lines counted
+        ("0 " * 13 + "\n" + "0.01 " * 14 + "\n", r"line 2: expected 13 columns, got 14"),
+        ("0 " * 13 + "\n\n" + "0.01 " * 3 + "\n", r"line 3: expected 13 columns, got 3"),
+        ("0 " * 13 + "\n" + "0.01 " * 12 + "inf\n", r"line 2: expected finite numbers"),
+        ("0 " * 12 + "x\n" + "0.01 " * 13 + "\n", r"line 1: expected numbers, got '0 0 .* x'"),
+        ("\n \n\t\n", r"expected at least 2 samples, got 0 \(empty file\)"),
     ],
 )
 def test_malformed_record_raises_with_expected_and_got(tmp_path, content, message):

@@ -144,24 +144,6 @@ def test_saved_file_has_the_2017_columns(tmp_path):
     np.testing.assert_allclose(raw[:, 0], table[:, 0], atol=1e-12)
 
 
-@pytest.mark.parametrize(
-    ("content", "message"),
-    [
-        ("0 " * 13 + "\n" + "0.01 " * 14 + "\n", r"line 2: expected 13 columns, got 14"),
-        ("0 " * 13 + "\n\n" + "0.01 " * 3 + "\n", r"line 3: expected 13 columns, got 3"),
-        ("0 " * 13 + "\n" + "0.01 " * 12 + "inf\n", r"line 2: expected finite numbers"),
-        ("0 " * 12 + "x\n" + "0.01 " * 13 + "\n", r"line 1: expected numbers, got '0 0 .* x'"),
-        ("\n \n\t\n", r"expected at least 2 samples, got 0 \(empty file\)"),
-    ],
-    ids=["too many columns", "missing columns", "infinite", "not a number", "blank only"],
-)
-def test_malformed_rows_name_the_line_what_was_expected_and_what_came(tmp_path, content, message):
-    path = tmp_path / "record0.txt"
-    path.write_text(content)
-    with pytest.raises(RecordingFormatError, match=message):
-        load_record(path)
-
-
 def test_undecodable_bytes_are_a_format_error(tmp_path):
     path = tmp_path / "record0.txt"
     path.write_bytes(b"\xff\xfe\x00binary")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from model_files import edit_array, rewrite, set_meta
+from model_files import assert_refused, edit_array, rewrite, set_meta
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.ensemble import PooledModel
@@ -317,13 +317,7 @@ DAMAGED = {
 
 @pytest.mark.parametrize("case", list(DAMAGED))
 def test_damaged_file_is_refused(saved, tmp_path, case):
-    meta, arrays, pattern = DAMAGED[case]
-    path = rewrite(saved, tmp_path / "damaged.npz", meta, arrays)
-    with pytest.raises(ValueError) as err:
-        load_model(path)
-    message = str(err.value)
-    assert message.startswith(f"{path}: "), message
-    assert re.search(pattern, message), message
+    assert_refused(saved, tmp_path / "damaged.npz", *DAMAGED[case])
 
 
 @pytest.mark.parametrize(

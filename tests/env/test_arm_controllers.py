@@ -19,19 +19,12 @@ from icub_collab_env.robot import (
     START_QPOS,
     CartesianController,
     CompliantFollower,
-    ICubArm,
     move_palm,
     quat_angle,
     quat_error,
     solve_ik,
 )
 from icub_collab_env.tasks import TASKS
-
-
-@pytest.fixture(scope="module")
-def arm():
-    model = M.load_model()
-    return ICubArm(model, mujoco.MjData(model))
 
 
 def _near_start(arm, rng):

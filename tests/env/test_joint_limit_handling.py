@@ -10,21 +10,13 @@ as a whole so its direction is kept. These checks hold for any MuJoCo/NumPy vers
 rollout hashes of ``tests/env/test_versions.py``, which also exercise the branch.
 """
 
-import mujoco
 import numpy as np
 import pytest
 
-from icub_collab_env import model as M
-from icub_collab_env.robot import START_QPOS, VELOCITY_LIMITS, CartesianController, ICubArm
+from icub_collab_env.robot import START_QPOS, VELOCITY_LIMITS, CartesianController
 
 #: Every joint at least 0.1 rad (more than the 0.08 rad margin) inside its limits.
 INNER = 0.1
-
-
-@pytest.fixture(scope="module")
-def arm():
-    model = M.load_model()
-    return ICubArm(model, mujoco.MjData(model))
 
 
 def _q0(arm):

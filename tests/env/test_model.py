@@ -8,13 +8,7 @@ import numpy as np
 import pytest
 
 from icub_collab_env import model as M
-from icub_collab_env.robot import FIXED_QUAT, START_QPOS, ICubArm, quat_angle
-
-
-@pytest.fixture(scope="module")
-def arm():
-    model = M.load_model()
-    return ICubArm(model, mujoco.MjData(model))
+from icub_collab_env.robot import FIXED_QUAT, START_QPOS, quat_angle
 
 
 def test_seven_arm_hinges_only(arm):

@@ -14,6 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+#: The small IntentionModel configuration the model-file tests fit and save.
+CFG = {"n_basis": 6, "noise": 1e-4, "n_durations": 15}
+
 
 def rewrite(
     src: Path,

@@ -12,7 +12,7 @@ import re
 
 import numpy as np
 import pytest
-from model_files import rewrite
+from model_files import CFG, rewrite
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.duration import OnsetDurationPrior
@@ -20,7 +20,6 @@ from predictor.promp import ProMP
 from predictor.recognition import IntentionModel
 from predictor.serialization import load_model, save_model
 
-CFG = {"n_basis": 6, "noise": 1e-4, "n_durations": 15}
 PROMP_ARRAYS = ("weight_mean_", "weight_cov_", "noise_", "durations_", "onsets_", "weights_")
 
 

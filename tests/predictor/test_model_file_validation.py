@@ -14,14 +14,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from model_files import assert_refused, edit_array, rewrite, set_meta
+from model_files import CFG, assert_refused, edit_array, rewrite, set_meta
 from synthetic_reaches import dataset
 
 from predictor.promp import ProMP
 from predictor.recognition import IntentionModel
 from predictor.serialization import load_model, save_model
-
-CFG = {"n_basis": 6, "noise": 1e-4, "n_durations": 15}
 
 
 @pytest.fixture(scope="module")

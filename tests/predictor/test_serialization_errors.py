@@ -15,15 +15,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from model_files import assert_refused, edit_array, rewrite, set_meta
+from model_files import CFG, assert_refused, edit_array, rewrite, set_meta
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor.ensemble import PooledModel
 from predictor.promp import NotFittedError, ProMP
 from predictor.recognition import IntentionModel
 from predictor.serialization import VERSION, load_model, save_model
-
-CFG = {"n_basis": 6, "noise": 1e-4, "n_durations": 15}
 
 
 @pytest.fixture(scope="module")

@@ -555,7 +555,10 @@ class ProMPAgent:
         ref_t = t + (times - times[0]) * self.duration_scale
         self._ref_t = ref_t
         self._ref_pos = pos
-        self._ref_vel = np.gradient(pos, ref_t, axis=0) if len(ref_t) > 1 else np.zeros_like(pos)
+        if len(ref_t) > 1 and ref_t[-1] > ref_t[0]:
+            self._ref_vel = np.gradient(pos, ref_t, axis=0)
+        else:  # no time left (a told duration that ends at the release): hold the last point
+            self._ref_vel = np.zeros_like(pos)
         self._ref_vel[-1] = 0.0
         if "quat" in self._offsets:
             q = _normalise(mean[:, self._offsets["quat"]])

@@ -94,7 +94,8 @@ class Recording:
     Parameters
     ----------
     time : ndarray, shape (n_samples,)
-        Time since the first sample, strictly increasing, in s (``time[0] == 0``).
+        Time stamps in s, finite and strictly increasing (the readers shift them to start
+        at 0; a recording built directly may start elsewhere).
     position : ndarray, shape (n_samples, 3)
         Hand (palm frame) position in the iCub root frame (x backward, y right, z up), in m.
     wrench : ndarray, shape (n_samples, 6)
@@ -132,6 +133,19 @@ class Recording:
         for name, (got, expected) in shapes.items():
             if got != expected:
                 raise ValueError(f"Recording.{name}: expected shape {expected}, got {got}")
+        if not np.all(np.isfinite(self.time)):
+            bad = int(np.flatnonzero(~np.isfinite(self.time))[0])
+            raise ValueError(
+                f"Recording.time: expected finite values, got {self.time[bad]} at sample {bad}"
+            )
+        steps = np.diff(self.time)
+        if np.any(steps <= 0):
+            bad = int(np.flatnonzero(steps <= 0)[0])
+            raise ValueError(
+                "Recording.time: expected strictly increasing time stamps, got "
+                f"{float(self.time[bad])} then {float(self.time[bad + 1])} "
+                f"at samples {bad}, {bad + 1}"
+            )
         for name in ("time", "position", "wrench", "wrench_valid", "orientation"):
             value = getattr(self, name)
             if value is not None:

@@ -76,6 +76,8 @@ def tune_single_task(
         Values to try for each tuned parameter (full Cartesian product).
     fractions, windows : sequence of float
         Observed blocks scored: fractions of the held-out demonstration and time windows (s).
+        A block that leaves fewer than two samples to predict, or lasts longer than the fold's
+        model accepts (``IntentionModel.longest_block``), is left out.
     n_folds : int
         Cross-validation folds (contiguous, in the given order).
 
@@ -93,12 +95,13 @@ def tune_single_task(
     scores = []
     for values in itertools.product(*(grid[k] for k in keys)):
         params = {**base, **dict(zip(keys, values, strict=True))}
-        total, count = 0.0, 0
+        total, count, too_long = 0.0, 0, 0
         for test in folds:
             train = [i for i in range(n) if i not in set(test)]
             model = IntentionModel(**params).fit(
                 {"task": [demos[i] for i in train]}, {"task": [times[i] for i in train]}
             )
+            longest = model.longest_block()
             for i in test:
                 t = np.asarray(times[i], dtype=float)
                 y = np.asarray(demos[i], dtype=float)
@@ -107,13 +110,18 @@ def tune_single_task(
                     k = _n_observed(t, proto, value)
                     if k is None:
                         continue
+                    if t[k - 1] - t[0] > longest:  # as selection.cross_validate does
+                        too_long += 1
+                        continue
                     ev = model.recognise(t[:k], y[:k]).log_evidence[0]
                     total += float(ev) / k
                     count += 1
         if count == 0:
             raise ValueError(
-                "no held-out block to score: every fraction and window leaves fewer than two "
-                "samples of each demonstration to predict"
+                "no held-out block to score: expected blocks that leave at least two samples "
+                "of the demonstration to predict and last no longer than the fold model's "
+                f"longest_block(), got none ({too_long} left out for their length) with "
+                f"params {params}"
             )
         scores.append((params, total / count))
     best = max(scores, key=lambda s: s[1])[0]

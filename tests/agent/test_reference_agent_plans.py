@@ -211,8 +211,9 @@ class _TellingModel:
         return self._model.with_known_duration(duration, duration_prior=duration_prior)
 
 
-# a duration that ends at the release leaves a path of one instant: its (unused) velocity is 0/0
-@pytest.mark.filterwarnings("ignore:invalid value encountered in divide:RuntimeWarning")
+# a duration that ends at the release leaves a path of one instant: its velocity is zero, not
+# the 0/0 of a gradient over equal time stamps (which warned)
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 @pytest.mark.parametrize(
     ("k_release", "end_after_start", "expected"),
     [

@@ -215,3 +215,17 @@ def test_a_path_of_the_wrong_kind_is_named_as_what_it_is(tmp_path):
         load_dataset(path)
     with pytest.raises(RecordingFormatError, match=r"dataset folder, got missing path .*"):
         load_dataset(tmp_path / "absent")
+
+
+def test_recording_refuses_time_stamps_that_do_not_increase_or_are_not_finite():
+    """A Recording built directly checks its clock as the readers do: finite, strictly
+    increasing; it need not start at 0."""
+    n = 4
+    rest = (np.zeros((n, 3)), np.zeros((n, 6)), np.ones(n, bool))
+    Recording(2.5 + np.arange(n) * 0.01, *rest)  # accepted
+    with pytest.raises(ValueError, match=r"increasing.*got 0\.01 then 0\.01 at samples 1, 2"):
+        Recording(np.array([0.0, 0.01, 0.01, 0.02]), *rest)
+    with pytest.raises(ValueError, match=r"strictly increasing.*got 0\.02 then 0\.01"):
+        Recording(np.array([0.0, 0.02, 0.01, 0.03]), *rest)
+    with pytest.raises(ValueError, match=r"expected finite values, got nan at sample 3"):
+        Recording(np.array([0.0, 0.01, 0.02, np.nan]), *rest)

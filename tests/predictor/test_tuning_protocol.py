@@ -104,3 +104,46 @@ def test_multi_task_tuning_refuses_an_empty_grid():
     other = [y[:, ::-1] for y in demos]
     with pytest.raises(ValueError, match="grid must name"):
         tune_multi_task({"a": demos, "b": other}, {"a": times, "b": times}, {}, {}, n_folds=3)
+
+
+def test_a_block_longer_than_the_fold_model_accepts_is_left_out():
+    """A held-out block lasting longer than its fold model's ``longest_block`` is skipped, as
+    ``selection.cross_validate`` does, rather than stopping the tuning with recognise's error;
+    the score is the mean over the remaining blocks, and none left is a clear error."""
+    rng = np.random.default_rng(8)
+    demos, times = _demos(rng, n=6, durations=0.8)
+    t_long, y_long = reach(GOAL, 3.0, 0.2, rng=rng)  # 3.2 s against 1.0 s for the others
+    demos[0], times[0] = y_long, t_long
+    params = dict(n_basis=6, noise=1e-6)
+    grid = {"noise": (1e-6,)}
+    res = tune_single_task(
+        demos, times, {"n_basis": 6}, grid, fractions=(0.5,), windows=(), n_folds=3
+    )
+    per_block = []
+    for fold in ([0, 1], [2, 3], [4, 5]):
+        train = [i for i in range(6) if i not in fold]
+        model = IntentionModel(**params).fit(
+            {"task": [demos[i] for i in train]}, {"task": [times[i] for i in train]}
+        )
+        for i in fold:
+            k = int(round(0.5 * len(times[i])))
+            if times[i][k - 1] - times[i][0] > model.longest_block():
+                assert i == 0  # only the long one is too long for its fold model
+                continue
+            per_block.append(model.recognise(times[i][:k], demos[i][:k]).log_evidence[0] / k)
+    assert len(per_block) == 5
+    np.testing.assert_allclose(res.scores[0][1], np.mean(per_block), rtol=1e-10)
+    # the slow reaches all in the first fold, whose model knows only fast ones, and a window
+    # that covers every fast reach: nothing is left to score, and the error says why
+    slow = [reach(GOAL, 3.0, 0.2, rng=rng) for _ in range(2)]
+    fast = [reach(GOAL, 0.8, 0.2, rng=rng) for _ in range(4)]
+    with pytest.raises(ValueError, match=r"no held-out block.*\(2 left out for their length\)"):
+        tune_single_task(
+            [y for _, y in slow + fast],
+            [t for t, _ in slow + fast],
+            {"n_basis": 6},
+            grid,
+            fractions=(),
+            windows=(2.0,),
+            n_folds=3,
+        )

@@ -1,10 +1,10 @@
-"""Env versions (issue 3): v0, v1, v2 and v3 stay bit for bit; the refitted humans conform."""
+"""Env versions (issue 3): v0, v1, v2 and v3 stay unchanged; the refitted humans conform."""
 
-import hashlib
+import sys
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 import pytest
 
@@ -58,49 +58,49 @@ V0_PLANS = {
     ],
 }  # fmt: skip
 
-#: SHA-256 of :func:`rollout_digest` over the three v0 ids, measured before v1 was added, and
-#: the versions it was measured with (floating point may legitimately differ on others).
-V0_DIGEST = "38e60529db67e202b1144d83b634b4c9d9ea34cba7e7d01fb8412acb9cb0744b"
-V0_DIGEST_VERSIONS = ("4.0.1", "2.4.6")
+#: Rollouts of every v0-v3 id (:func:`rollout_arrays`), recorded on the machine of 2026-12-14
+#: by ``python tests/env/test_versions.py --write`` with the env code of commit 2d5e502. Until
+#: then SHA-256 digests of the same rollouts pinned each version bit for bit, each measured on
+#: the code of its version's commit; they held at 2d5e502 on the machine of 2026-12-13 but not
+#: on this one: NumPy and MuJoCo choose their SIMD kernels by CPU, so the last ulp differs.
+ROLLOUTS = Path(__file__).parent / "data" / "rollouts.npz"
 
-#: The same over the three v1 ids, measured on the committed v1 code before v2 was added
-#: (``git archive`` of that commit), with the same versions.
-V1_DIGEST = "0f1dd64d76a95fcd29e3e270c3a522b0363dd0a2c0e32981f493f0cde40a9cc5"
-
-#: The same over the three v2 ids, measured on the committed v2 code before v3 was added (a
-#: worktree of that commit), with the same versions.
-V2_DIGEST = "59e31cb52ed799633f5af3a17f78032064bbef168ad335c95fcf5a9af76586c9"
-
-#: The same per v3 id, with the same versions: Heights-v3 and FLT-v3 measured on the committed
-#: code before Sorting-v3 was added (adding it, and the orientation-reference argument, left
-#: them unchanged), Sorting-v3 when it was added.
-_V3 = "icub_collab_env/{}-v3"
-V3_DIGESTS = {
-    _V3.format("Heights"): "265ca9a9a840e0b529cd55db8057617770832044de1232e644606cf773d94dfb",
-    _V3.format("FLT"): "18fac156bd4f21a253971a96275662f32fcf2818c6aba0dc3613aec9e479155c",
-    _V3.format("Sorting"): "7b16c477392f1511997abf6165f74e1915fb1a4caa1123a905ff9f4718ede52a",
-}
+#: A rollout restarted from a state moved by 1e-13 rad stays within 1e-11 of the original over
+#: its 200 steps (measured on every v3 id and Heights-v0): ulp differences between CPUs do not
+#: grow, while any change of the dynamics, the human or the reset moves it by far more.
+ROLLOUT_ATOL = 1e-7
 
 
-def rollout_digest(env_ids) -> str:
-    """Hash of seeded rollouts: random actions after a release, then a full demonstration."""
-    h = hashlib.sha256()
-    for env_id in env_ids:
-        env = make(env_id)
-        for seed, opts in ((0, None), (7, {"full_demo": True})):
-            obs, info = env.reset(seed=seed, options=opts)
-            rng = np.random.default_rng(seed)
-            h.update(obs.tobytes())
-            for _ in range(200):
-                a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
-                obs, r, term, trunc, info = env.step(a)
-                h.update(obs.tobytes())
-                h.update(np.float64(r).tobytes())
-                if term or trunc:
-                    break
-            h.update(np.float64(info["release_time"]).tobytes())
-            h.update(info["stop_point"].tobytes())
-    return h.hexdigest()
+def rollout_arrays(env_id) -> dict[str, np.ndarray]:
+    """Seeded rollouts: random actions after a release, then a full demonstration.
+
+    Every 10th and the last step are kept.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Per seed ``s`` (0: random actions after a release; 7: a full demonstration):
+        ``<s>/obs`` (n, obs_dim), ``<s>/reward`` (n,), ``<s>/release_stop`` (4,): the release
+        time and the stop point.
+    """
+    env = make(env_id)
+    out = {}
+    for seed, opts in ((0, None), (7, {"full_demo": True})):
+        obs, info = env.reset(seed=seed, options=opts)
+        rng = np.random.default_rng(seed)
+        observations, rewards = [obs], [0.0]
+        for _ in range(200):
+            a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+            obs, r, term, trunc, info = env.step(a)
+            observations.append(obs)
+            rewards.append(r)
+            if term or trunc:
+                break
+        keep = sorted(set(range(0, len(rewards), 10)) | {len(rewards) - 1})
+        out[f"{seed}/obs"] = np.asarray(observations, dtype=float)[keep]
+        out[f"{seed}/reward"] = np.asarray(rewards, dtype=float)[keep]
+        out[f"{seed}/release_stop"] = np.r_[info["release_time"], info["stop_point"]]
+    return out
 
 
 def make(env_id, **kw):
@@ -148,17 +148,25 @@ def test_v0_plans_unchanged(env_id):
         assert p.skew == 1.0
 
 
-@pytest.mark.parametrize(
-    "env_ids, digest",
-    [(V0_IDS, V0_DIGEST), (V1_IDS, V1_DIGEST), (V2_IDS, V2_DIGEST)]
-    + [([e], d) for e, d in V3_DIGESTS.items()],
-    ids=["v0", "v1", "v2"] + [e.split("/")[1] for e in V3_DIGESTS],
-)  # fmt: skip
-def test_rollouts_bit_for_bit(env_ids, digest):
-    versions = (mujoco.__version__, np.__version__)
-    if versions != V0_DIGEST_VERSIONS:
-        pytest.skip(f"digest measured with MuJoCo/numpy {V0_DIGEST_VERSIONS}, have {versions}")
-    assert rollout_digest(env_ids) == digest
+@pytest.mark.parametrize("env_id", V0_IDS + V1_IDS + V2_IDS + V3_IDS)
+def test_rollouts_unchanged(env_id):
+    """Seeded rollouts of every version equal the recorded ones within ulp-level noise."""
+    with np.load(ROLLOUTS) as data:
+        name = env_id.split("/")[1]
+        expected = {k.split(":", 1)[1]: data[k] for k in data.files if k.startswith(name + ":")}
+    got = rollout_arrays(env_id)
+    assert sorted(got) == sorted(expected)
+    for key, value in got.items():
+        assert value.shape == expected[key].shape, key
+        np.testing.assert_allclose(value, expected[key], rtol=0, atol=ROLLOUT_ATOL, err_msg=key)
+
+
+def test_a_changed_rollout_is_caught():
+    """Negative control: a rollout of another version is far outside the tolerance."""
+    with np.load(ROLLOUTS) as data:
+        v2 = data["Heights-v2:0/obs"]
+    v3 = rollout_arrays("icub_collab_env/Heights-v3")["0/obs"]
+    assert v2.shape == v3.shape and np.abs(v2 - v3).max() > 1e3 * ROLLOUT_ATOL
 
 
 def test_v2_ids_registered_like_v1():
@@ -199,7 +207,7 @@ def test_v2_plans_share_v1_draws_and_draw_recorded_shapes(env_id):
 
 def test_v3_ids_registered_like_v2():
     assert [t for _, t, _ in icub_collab_env.ENV_IDS_V3] == ["heights", "FLT", "sorting"]
-    assert set(V3_DIGESTS) == set(V3_IDS)
+    assert len(V3_IDS) == 3
     for e3, t3, s3 in icub_collab_env.ENV_IDS_V3:
         e2 = e3.replace("-v3", "-v2")
         assert gym.spec(e3).kwargs == {"task": t3, "human_calibration": "v3"}
@@ -445,3 +453,13 @@ def test_sorting_v3_random_exploration_never_locks_the_orientation_reference():
     """The figure of the Version History: 16 of 20 explorations lock Sorting-v2, none v3."""
     assert _locked_explorations("icub_collab_env/Sorting-v3") == 0
     assert _locked_explorations("icub_collab_env/Sorting-v2") == 16
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--write"]:
+    arrays = {}
+    for eid in V0_IDS + V1_IDS + V2_IDS + V3_IDS:
+        for key, value in rollout_arrays(eid).items():
+            arrays[f"{eid.split('/')[1]}:{key}"] = value
+    ROLLOUTS.parent.mkdir(exist_ok=True)
+    np.savez_compressed(ROLLOUTS, **arrays)
+    print(f"wrote {ROLLOUTS} ({len(arrays)} arrays)")

@@ -76,6 +76,8 @@ TUNED_KEYS = ("n_basis", "noise", "onset_threshold")
 #: Optional second tuning stage (--tau-grid): correlated (OU) observation noise.
 TAU_GRID: tuple[float, ...] = ()
 OU_NOISE_GRID = (1e-6, 3e-6, 1e-5, 3e-5, 1e-4)
+#: The fixed choices above, restored by every ``main`` (which may be called more than once).
+_FIXED = (INNER_FOLDS, HYPER_SOURCE, [dict(c) for c in BEST_CANDIDATES], dict(PAPER))
 
 
 def tune_hyperparameters(folder: Path) -> str:
@@ -275,8 +277,29 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
     return rows
 
 
+def _restore_fixed_choices() -> None:
+    """Undo an earlier run's --inner-folds and --hyper-from choices (same process)."""
+    global INNER_FOLDS, HYPER_SOURCE
+    INNER_FOLDS, HYPER_SOURCE = _FIXED[0], _FIXED[1]
+    BEST_CANDIDATES[:] = [dict(c) for c in _FIXED[2]]
+    PAPER.clear()
+    PAPER.update(_FIXED[3])
+
+
+def _overlapping(folder: Path, folders: list[Path]) -> list[Path]:
+    """Return the folders of ``folders`` that are ``folder``, lie inside it or hold it."""
+    a = folder.resolve()
+    out = []
+    for f in folders:
+        b = f.resolve()
+        if a == b or a in b.parents or b in a.parents:
+            out.append(f)
+    return out
+
+
 def main(argv=None):
     global INNER_FOLDS, HYPER_SOURCE, TAU_GRID
+    _restore_fixed_choices()
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -334,6 +357,13 @@ def main(argv=None):
         ap.error(f"--data needs folders with distinct names, got {args.data!r}")
     if args.hyper_from is not None and not args.hyper_from.is_dir():
         ap.error(f"--hyper-from expects a folder of recordings, got {args.hyper_from}")
+    if args.hyper_from is not None and _overlapping(args.hyper_from, folders):
+        # the grid is searched on other demonstrations, never on the evaluated ones
+        ap.error(
+            f"--hyper-from {args.hyper_from} overlaps the evaluated --data folder(s) "
+            f"{[str(f) for f in _overlapping(args.hyper_from, folders)]}: hyperparameters "
+            "would be tuned on test demonstrations"
+        )
     try:  # every dataset is read before any work
         datasets = {f.name: dict(load_dataset(f)) for f in folders}
     except ValueError as exc:

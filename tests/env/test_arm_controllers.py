@@ -199,6 +199,22 @@ def test_move_palm_reaches_nearby_start_points_within_the_limits(arm):
     assert np.any(q == arm.lower) or np.any(q == arm.upper)
 
 
+def test_move_palm_changes_no_joint_by_more_than_max_step_per_iteration(arm, monkeypatch):
+    """Each of move_palm's steps moves every joint by at most ``max_step``, the largest by it."""
+    states = []
+    real = arm.set_joint_state
+    monkeypatch.setattr(arm, "set_joint_state", lambda q, qd=None: (states.append(q), real(q, qd)))
+    start = np.clip(START_QPOS, arm.lower + 0.1, arm.upper - 0.1)
+    for max_step in (0.05, 0.01):
+        real(start)
+        states.clear()
+        target = arm.palm_pos + np.array([-0.05, 0.05, 0.08])
+        move_palm(arm, target, FIXED_QUAT, iterations=12, max_step=max_step)
+        steps = np.abs(np.diff(np.array([start, *states]), axis=0)).max(axis=1)
+        assert len(steps) == 12 and np.all(steps <= max_step + 1e-12)
+        assert steps[0] == pytest.approx(max_step)  # a 10 cm move needs more than one step
+
+
 def test_solve_ik_reaches_restores_the_state_and_reports_true_errors(arm):
     rng = np.random.default_rng(7)
     q_goal = _near_start(arm, rng)
@@ -228,6 +244,67 @@ def test_solve_ik_reaches_restores_the_state_and_reports_true_errors(arm):
     assert np.all(q >= arm.lower) and np.all(q <= arm.upper) and pos_err > 0.1
     arm.set_joint_state(q)
     assert pos_err == pytest.approx(np.linalg.norm(arm.palm_pos - far), abs=1e-12)
+
+
+def test_solve_ik_starts_from_the_given_guess(arm):
+    """From a guess that reaches the target solve_ik stays; from the default it goes elsewhere."""
+    rng = np.random.default_rng(13)
+    n_apart = 0
+    for _ in range(3):
+        q_goal = _near_start(arm, rng)
+        arm.set_joint_state(q_goal)
+        goal = arm.palm_pos
+        q, pos_err, _ = solve_ik(arm, goal, None, q0=q_goal)
+        np.testing.assert_allclose(q, q_goal, atol=1e-8)
+        assert pos_err < 1e-9
+        q_default, _, _ = solve_ik(arm, goal, None)
+        n_apart += int(np.max(np.abs(q_default - q_goal)) > 0.05)
+    assert n_apart == 3
+
+
+#: Targets out of reach on which the solver's last evaluation is a rejected trial point, not
+#: its answer (found by search; SciPy 1.x trust-region reflective, tol 1e-10).
+FAR_TARGETS = [
+    ((-0.674, -0.501, 0.094), FIXED_QUAT),
+    ((-0.389, -0.377, 0.123), FIXED_QUAT),
+    ((-0.402, 0.2, -0.116), FIXED_QUAT),
+    ((-0.242, 0.232, 0.184), None),
+]
+
+
+def test_solve_ik_reports_the_errors_of_the_angles_it_returns_out_of_reach(arm):
+    """Out of reach, the reported errors are those of the returned angles, wherever it stopped."""
+    state = np.clip(START_QPOS, arm.lower, arm.upper)
+    for target, quat in FAR_TARGETS:
+        arm.set_joint_state(state)
+        q, pos_err, ori_err = solve_ik(arm, np.array(target), quat, tol=1e-10)
+        np.testing.assert_array_equal(arm.qpos, state)
+        arm.set_joint_state(q)
+        assert pos_err == pytest.approx(np.linalg.norm(arm.palm_pos - target), abs=1e-12)
+        if quat is not None:
+            assert ori_err == pytest.approx(quat_angle(arm.palm_quat, quat), abs=1e-12)
+
+
+def test_solve_ik_passes_its_tolerance_and_the_joint_limits_to_the_solver(arm, monkeypatch):
+    """solve_ik runs bounded TRF least squares within the joint limits, tol as ftol/xtol/gtol."""
+    import icub_collab_env.robot as robot
+
+    calls = []
+    real = robot.least_squares
+
+    def spy(fun, x0, **kwargs):
+        calls.append(kwargs)
+        return real(fun, x0, **kwargs)
+
+    monkeypatch.setattr(robot, "least_squares", spy)
+    arm.set_joint_state(np.clip(START_QPOS, arm.lower, arm.upper))
+    solve_ik(arm, arm.palm_pos + 0.01, FIXED_QUAT, tol=1e-7)
+    (kwargs,) = calls
+    assert kwargs.get("method", "trf") == "trf"
+    assert (kwargs["ftol"], kwargs["xtol"], kwargs["gtol"]) == (1e-7, 1e-7, 1e-7)
+    lo, hi = kwargs["bounds"]
+    np.testing.assert_array_equal(lo, arm.lower)
+    np.testing.assert_array_equal(hi, arm.upper)
 
 
 def test_named_joint_accessors(arm):

@@ -250,3 +250,70 @@ def test_cache_key_covers_options_builder_source_and_mujoco_version(tmp_path, mo
     monkeypatch.undo()
     monkeypatch.setattr(mujoco, "__version__", mujoco.__version__ + ".post1")
     assert M._cache_key(M.BuildOptions()) != base
+
+
+def _scene_points(arm):
+    """The arm (palm and link origins at the start posture) and every task's spheres and goals."""
+    from icub_collab_env.tasks import TASKS
+
+    arm.set_joint_state(np.clip(START_QPOS, arm.lower, arm.upper))
+    points = [arm.palm_pos]
+    for body in ("l_shoulder_1", "l_elbow_1", "l_forearm", "l_hand"):
+        points.append(arm.data.xpos[arm.model.body(body).id].copy())
+    for spec in TASKS.values():
+        points += [*map(np.array, spec.spheres), *map(np.array, spec.goals)]
+        points.append(np.array(spec.start_sphere))
+    return np.array(points)
+
+
+def test_side_camera_sees_the_arm_and_every_target_from_in_front_and_to_the_left(arm):
+    """docs/env.md: the side camera sees the arm and every target, from in front and the left."""
+    points = _scene_points(arm)
+    model, data = arm.model, arm.data
+    cam = model.camera("side").id
+    pos, rot = data.cam_xpos[cam], data.cam_xmat[cam].reshape(3, 3)
+    assert np.all(pos[:2] < points[:, :2].min(axis=0))  # in front of and left of everything
+    local = (points - pos) @ rot  # camera frame: x right, y up, looking along -z
+    depth = -local[:, 2]
+    assert np.all(depth > 0.1)
+    half_h = np.tan(np.deg2rad(model.cam_fovy[cam]) / 2)
+    half_w = half_h * 640 / 480
+    assert np.all(np.abs(local[:, 0] / depth) < half_w)
+    assert np.all(np.abs(local[:, 1] / depth) < half_h)
+
+
+def test_both_lights_shine_on_the_arm_and_every_target(arm):
+    """Both spotlights sit above the scene, emit light and hold every target in their cone."""
+    points = _scene_points(arm)
+    model, data = arm.model, arm.data
+    assert model.nlight == 2
+    for i in range(model.nlight):
+        pos, direction = data.light_xpos[i], data.light_xdir[i]
+        assert pos[2] > points[:, 2].max() and np.max(model.light_diffuse[i]) > 0.0
+        rays = points - pos
+        cos = rays @ direction / np.linalg.norm(rays, axis=1)
+        assert np.all(cos > np.cos(np.deg2rad(model.light_cutoff[i]))), (i, cos)
+
+
+def test_floor_is_a_plane_under_the_whole_scene(arm):
+    """docs/env.md's floor: a horizontal plane below the arm and the targets, reaching under all."""
+    points = _scene_points(arm)
+    model = arm.model
+    floor = model.geom("floor")
+    assert int(floor.type[0]) == int(mujoco.mjtGeom.mjGEOM_PLANE)
+    np.testing.assert_allclose(_mat(floor.quat), np.eye(3), atol=1e-12)
+    assert floor.pos[2] < points[:, 2].min()
+    for axis in (0, 1):
+        half = floor.size[axis]
+        assert half == 0.0 or np.all(np.abs(points[:, axis] - floor.pos[axis]) < half)
+
+
+def test_markers_are_drawn_by_the_env_renderer(tmp_path, monkeypatch):
+    """The marker sites and the arm's geoms are in groups the env's default renderer shows."""
+    monkeypatch.setenv("ICUB_COLLAB_CACHE", str(tmp_path))
+    built = M.load_model(M.BuildOptions(markers=(M.Marker("target_x", (-0.3, -0.1, 0.2)),)))
+    shown = mujoco.MjvOption()
+    site = built.site("target_x")
+    assert shown.sitegroup[site.group[0]]
+    arm_geoms = built.geom_bodyid == built.body("l_hand").id
+    assert arm_geoms.any() and all(shown.geomgroup[g] for g in built.geom_group[arm_geoms])

@@ -169,23 +169,13 @@ def test_prepared_urdf_locks_every_other_joint_and_resolves_meshes():
     assert compiler.get("fusestatic") == "true" and compiler.get("angle") == "radian"
 
 
-def _broken_urdf(tmp_path, edit):
-    """The prepared (mesh paths resolved) URDF with one edit, written to a file."""
-    text, _ = M.prepare_urdf(M.urdf_path())
-    root = ET.fromstring(text)
-    edit(root)
-    path = tmp_path / "model.urdf"
-    path.write_text(ET.tostring(root, encoding="unicode"))
-    return path
-
-
 def _joint(root, name):
     return next(j for j in root.findall("joint") if j.get("name") == name)
 
 
-def test_prepared_urdf_prepares_again_unchanged(tmp_path):
+def test_prepared_urdf_prepares_again_unchanged(edited_urdf):
     _, meta = M.prepare_urdf(M.urdf_path())
-    _, again = M.prepare_urdf(_broken_urdf(tmp_path, lambda root: None))
+    _, again = M.prepare_urdf(edited_urdf(lambda root: None))
     assert again["limits"] == meta["limits"]
     np.testing.assert_array_equal(again["palm_pos"], meta["palm_pos"])
 
@@ -214,9 +204,9 @@ def test_prepared_urdf_prepares_again_unchanged(tmp_path):
     ],
     ids=["no-limit", "no-lower", "no-arm-joint", "no-palm-frame", "palm-parent", "no-rpy"],
 )
-def test_a_urdf_without_what_the_env_needs_is_refused(tmp_path, edit, message):
+def test_a_urdf_without_what_the_env_needs_is_refused(edited_urdf, edit, message):
     with pytest.raises(ValueError, match=message):
-        M.prepare_urdf(_broken_urdf(tmp_path, edit))
+        M.prepare_urdf(edited_urdf(edit))
 
 
 def test_check_model_refuses_other_joints_and_non_hinges():

@@ -196,41 +196,31 @@ def test_prepared_urdf_is_text_with_the_palm_pose_as_numbers():
     np.testing.assert_array_equal(meta["palm_pos"], [float(v) for v in origin.get("xyz").split()])
 
 
-def test_only_package_uris_are_rewritten(tmp_path):
+def test_only_package_uris_are_rewritten(tmp_path, edited_urdf):
     """Only package:// mesh paths are rewritten; a plain file path is kept as it is."""
     plain = str(tmp_path / "meshes" / "hand.stl")
 
     def edit(root):
         next(root.iter("mesh")).set("filename", plain)
 
-    text, _ = M.prepare_urdf(_edited_urdf(tmp_path, edit))
+    text, _ = M.prepare_urdf(edited_urdf(edit))
     meshes = [m.get("filename") for m in ET.fromstring(text).iter("mesh")]
     assert meshes[0] == plain
     assert not any(m.startswith("package://") for m in meshes)
-
-
-def _edited_urdf(tmp_path, edit):
-    text, _ = M.prepare_urdf(M.urdf_path())
-    root = ET.fromstring(text)
-    edit(root)
-    path = tmp_path / "model.urdf"
-    path.write_text(ET.tostring(root, encoding="unicode"))
-    return path
 
 
 def _joint(root, name):
     return next(j for j in root.findall("joint") if j.get("name") == name)
 
 
-def test_urdf_errors_name_the_element_and_what_it_lacks(tmp_path):
+def test_urdf_errors_name_the_element_and_what_it_lacks(edited_urdf):
     """The errors name the element (with its name) and the missing child or the wrong link."""
-    no_limit = _edited_urdf(
-        tmp_path, lambda r: _joint(r, "l_elbow").remove(_joint(r, "l_elbow").find("limit"))
+    no_limit = edited_urdf(
+        lambda r: _joint(r, "l_elbow").remove(_joint(r, "l_elbow").find("limit"))
     )
     with pytest.raises(ValueError, match="^URDF element <joint name='l_elbow'> lacks <limit>$"):
         M.prepare_urdf(no_limit)
-    palm = _edited_urdf(
-        tmp_path,
+    palm = edited_urdf(
         lambda r: _joint(r, "l_hand_dh_frame_fixed_joint").find("parent").set("link", "x"),
     )
     with pytest.raises(ValueError, match="^expected l_hand_dh_frame to be attached to l_hand$"):

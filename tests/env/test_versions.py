@@ -66,7 +66,8 @@ V0_PLANS = {
 ROLLOUTS = Path(__file__).parent / "data" / "rollouts.npz"
 
 #: A rollout restarted from a state moved by 1e-13 rad stays within 1e-11 of the original over
-#: its 200 steps (measured on every v3 id and Heights-v0): ulp differences between CPUs do not
+#: its 200 steps (every v3 id and Heights-v0, ``docs/results/env/rollout_sensitivity.py``):
+#: ulp differences between CPUs do not
 #: grow, while any change of the dynamics, the human or the reset moves it by far more.
 ROLLOUT_ATOL = 1e-7
 

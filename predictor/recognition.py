@@ -155,16 +155,17 @@ class Prediction:
     task : str
         Task whose ProMP produced the prediction (``"mixture"`` for a mixture).
     times : ndarray, shape (n_points,)
-        Time stamps from the last observed sample to the predicted end (s after the first
-        observed sample).
+        Time stamps from the last observed sample to the predicted end (s), in the time base
+        of the observed time stamps (an observed block stamped from 5 s gives times after 5 s).
     mean : ndarray, shape (n_points, D)
         Predicted mean trajectory.
     cov : ndarray, shape (n_points, D, D)
         Per-time covariance of the prediction.
     end_time : float
-        Predicted end of the movement (s after the first observed sample).
+        Predicted end of the movement (s, in the time base of the observed time stamps).
     onset : float
-        Onset time used (s).
+        Onset time used (s, in the same time base). ``recognition.durations`` holds the
+        per-task estimates with times counted from the first observed sample instead.
     goal_mean : ndarray, shape (D,)
         Predicted end point.
     goal_cov : ndarray, shape (D, D)

@@ -7,7 +7,8 @@ the transfer check: rows are matched by their identity keys (env, agent, release
 method, protocol, observed) and every other field must be equal, except the timings
 (latencies, milliseconds per prediction), which depend on the machine's load, and the model
 path (a re-run into a scratch folder names another one). Rows that share their identity keys
-are matched in the order of the files. A committed file that is not a row list is skipped; a
+are matched in the order of the files. Fields that only the regenerated rows have (a newer
+script writes more) are named, not compared. A committed file that is not a row list is skipped; a
 regenerated file that is not one (e.g. truncated) when the committed one is counts as a
 difference. Exit status 1 when a file differs.
 
@@ -80,6 +81,22 @@ def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
     return diffs
 
 
+def new_fields(old: list[dict], new: list[dict]) -> list[str]:
+    """Name the fields that matched regenerated rows have and their committed rows lack.
+
+    Rows are matched as in :func:`compare_rows`; identity keys and ignored fields are left out.
+    """
+    by_key: dict[tuple, list[dict]] = {}
+    for r in new:
+        by_key.setdefault(_key(r), []).append(r)
+    extra: set[str] = set()
+    for row in old:
+        same = by_key.get(_key(row))
+        if same:
+            extra |= set(same.pop(0)) - set(row) - IGNORED - set(IDENTITY)
+    return sorted(extra)
+
+
 def pairs(old: Path, new: Path) -> list[tuple[Path, Path]]:
     """Pair committed and regenerated files: two files, or same-named files of two folders.
 
@@ -139,6 +156,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{old.name}: {'identical' if not diffs else f'{len(diffs)} differences'}")
         for d in diffs:
             print(f"  {d}")
+        extra = new_fields(old_rows, new_rows)
+        if extra:
+            print(f"  fields only in the regenerated rows (not compared): {', '.join(extra)}")
         failed += bool(diffs)
     return 1 if failed else 0
 

@@ -322,15 +322,17 @@ def markdown(
     if "promp" in stats and rl:
         lines += ["## Findings (computed)", ""]
         learned = [a for a in rl if not a.startswith("sac_her")]
-        for rel in releases:
-            pm = stats["promp"]["success_pct"].get(rel, (float("nan"),))[0]
-            best = max(
-                learned,
-                key=lambda a: stats[a]["success_pct"].get(rel, (-1.0,))[0],
-                default=None,
-            )
-            if best is None:
+        for rel in releases if learned else ():  # SAC + HER alone (told the goal): none
+            have = [a for a in learned if rel in stats[a]["success_pct"]]
+            if rel not in stats["promp"]["success_pct"] or not have:
+                # nothing to compare: a missing side is said, never a "nan %" verdict
+                lines.append(
+                    f"- {rel:.0%} release: not compared (no "
+                    f"{'ProMP' if rel not in stats['promp']['success_pct'] else 'RL'} row)."
+                )
                 continue
+            pm = stats["promp"]["success_pct"][rel][0]
+            best = max(have, key=lambda a: stats[a]["success_pct"][rel][0])
             bm = stats[best]["success_pct"][rel][0]
             top = max(
                 (r["success_pct"], a, run["config"]["seed"])

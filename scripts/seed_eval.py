@@ -14,6 +14,12 @@ point, in mm), the end-point error, the duration error and the median time per p
 squared error) instead of the MAP task's continuation; the recognition rate is still that of
 the MAP task, and the 2017 baseline keeps its own single-task prediction.
 
+A test is skipped at a protocol point where its block would cover the whole movement, or
+would last longer than every training demonstration (the models refuse such a block); a row
+counts the second kind in ``n_skipped_too_long``. A point where every test is skipped has no
+row: the run says so on stderr and lists it under ``protocols_without_rows`` in the
+``.config.json``.
+
 Example::
 
     python scripts/seed_eval.py --data ../shared/seed-data/heights,../shared/seed-data/FLT
@@ -64,6 +70,8 @@ WRENCH_METHODS = ("onset-wrench",)
 
 
 CHOSEN: dict[str, list[str]] = {}
+#: Protocol points of the last run with no row, every test skipped (written to .config.json).
+NO_ROWS: list[dict] = []
 INNER_FOLDS = 10
 HYPER_SOURCE = "fixed (M = 12, noise 1e-5, onset 5 mm; chosen after looking at seed-data results)"
 
@@ -92,6 +100,11 @@ def tune_hyperparameters(folder: Path) -> str:
     returns a description of the choice.
     """
     data = dict(load_dataset(folder)) if any(p.is_dir() for p in folder.iterdir()) else {}
+    if TAU_GRID and len(data) < 2:
+        raise SystemExit(
+            f"--tau-grid needs a --hyper-from folder of at least two class sub-folders (the "
+            f"multi-task log score tunes the OU noise), got {folder}"
+        )
     onset_base = {k: v for k, v in BEST_CANDIDATES[0].items() if k not in TUNED_KEYS}
     start_base = {k: v for k, v in PAPER.items() if k not in ("n_basis", "noise")}
     onset_grid = {**TUNING_GRID, "onset_threshold": ONSET_GRID}
@@ -113,7 +126,7 @@ def tune_hyperparameters(folder: Path) -> str:
         how = f"{len(recs)} single-class demonstrations, 5-fold predictive likelihood"
     onset_params = {**BEST_CANDIDATES[0], **{k: on.best_params[k] for k in TUNED_KEYS}}
     start_params = {**PAPER, "n_basis": st.best_params["n_basis"], "noise": st.best_params["noise"]}
-    if TAU_GRID and len(data) >= 2:
+    if TAU_GRID:
         # second stage: Ornstein-Uhlenbeck noise, (noise, tau) on the same data, M and the
         # onset threshold kept from the first stage
         grid = {"noise": OU_NOISE_GRID, "noise_time_constant": TAU_GRID}
@@ -201,7 +214,7 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
     if limit and limit < len(items):  # a limit of at least every test evaluates them all
         rng = np.random.default_rng(0)
         items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
-    acc, skipped = {}, {}
+    acc, skipped, covering = {}, {}, {}
     chosen = CHOSEN
     for task, i in tqdm(items, desc=f"{name} leave-one-out", unit="test"):
         train = {
@@ -240,7 +253,8 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 )
             for proto, value in protocols(observed, windows):
                 n_obs = n_observed(rec, proto, value)
-                if n_obs is None:
+                if n_obs is None:  # the block would be the whole movement
+                    covering[(method, proto, value)] = covering.get((method, proto, value), 0) + 1
                     continue
                 if rec.time[n_obs - 1] - rec.time[0] > longest:
                     skipped[(method, proto, value)] = skipped.get((method, proto, value), 0) + 1
@@ -274,6 +288,20 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 "prediction": "mixture" if mixture and method != "2017" else "map",
             }
         )
+    for method in methods:  # say which protocol points have no row, and why
+        for proto, value in protocols(observed, windows):
+            key = (method, proto, value)
+            if key not in acc:
+                NO_ROWS.append(
+                    {
+                        "dataset": name,
+                        "method": method,
+                        "protocol": proto,
+                        "observed": value,
+                        "n_skipped_whole_movement": covering.get(key, 0),
+                        "n_skipped_too_long": skipped.get(key, 0),
+                    }
+                )
     return rows
 
 
@@ -325,6 +353,7 @@ def main(argv=None):
                     "correlation times (s), e.g. 0.05,0.1,0.2")  # fmt: skip
     args = ap.parse_args(argv)
     CHOSEN.clear()  # the choices of this run only (main may be called more than once)
+    NO_ROWS.clear()
     try:
         observed = parse_number_list(args.observed, "--observed", 0.0, 1.0, True, True)
         windows = parse_number_list(args.window_s, "--window-s", 0.0, np.inf, True, True)
@@ -355,6 +384,8 @@ def main(argv=None):
     if not folders or len(set(names)) != len(names):
         # rows are labelled by the folder's name
         ap.error(f"--data needs folders with distinct names, got {args.data!r}")
+    if TAU_GRID and args.hyper_from is None:
+        ap.error("--tau-grid tunes the OU noise on the --hyper-from demonstrations: give both")
     if args.hyper_from is not None and not args.hyper_from.is_dir():
         ap.error(f"--hyper-from expects a folder of recordings, got {args.hyper_from}")
     if args.hyper_from is not None and _overlapping(args.hyper_from, folders):
@@ -390,6 +421,13 @@ def main(argv=None):
         )
     for name, picks in CHOSEN.items():
         print(f"{name}: choice per fold { {p: picks.count(p) for p in sorted(set(picks))} }")
+    for r in NO_ROWS:
+        print(
+            f"no row for {r['dataset']} {r['method']} {r['protocol']} {r['observed']:g}: every "
+            f"test skipped ({r['n_skipped_whole_movement']} would observe the whole movement, "
+            f"{r['n_skipped_too_long']} last longer than the longest training demonstration)",
+            file=sys.stderr,
+        )
     if args.plots:
         import matplotlib
 
@@ -430,6 +468,8 @@ def main(argv=None):
                 name: {p: picks.count(p) for p in sorted(set(picks))}
                 for name, picks in CHOSEN.items()
             },
+            # protocol points where every test was skipped, so no row was written
+            "protocols_without_rows": NO_ROWS,
             "wall_s": round(time.perf_counter() - t_start, 2),
         }
         Path(f"{args.json.with_suffix('')}.config.json").write_text(

@@ -103,3 +103,18 @@ def test_seed_eval_rows_from_before_the_prediction_option_are_map_rows():
     assert check.compare_rows([old], [dict(old, prediction="map")]) == []
     diffs = check.compare_rows([old], [dict(old, prediction="mixture")])
     assert len(diffs) == 2 and "missing" in diffs[0] and "only in the new" in diffs[1]
+
+
+def test_fields_only_in_the_regenerated_rows_are_named_not_compared(tmp_path, capsys):
+    """They were passed over in silence; a newer script may write more, so they do not fail."""
+    new = dict(ROW, n_skipped_too_long=0, latency_p99_ms=0.2)  # a timing stays unnamed
+    other = dict(ROW, release=0.4)
+    assert check.new_fields([ROW, other], [other, new]) == ["n_skipped_too_long"]
+    assert check.new_fields([ROW], [ROW]) == []  # negative control
+    assert check.new_fields([ROW], [dict(ROW, release=0.4, extra=1)]) == []  # unmatched row
+    old_f = write(tmp_path / "old.json", [ROW, other])
+    new_f = write(tmp_path / "new.json", [other, new])
+    assert check.main([str(old_f), str(new_f)]) == 0
+    out = capsys.readouterr().out
+    assert "old.json: identical" in out
+    assert "fields only in the regenerated rows (not compared): n_skipped_too_long" in out

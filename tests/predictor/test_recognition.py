@@ -419,6 +419,33 @@ def test_moving_the_frame_moves_the_prediction(relative_to_start, post_tol, mean
     assert not np.allclose(out[0][0], out[0][0].max())  # a real decision, not a flat posterior
 
 
+@pytest.mark.parametrize("mixture", [False, True])
+def test_prediction_times_are_in_the_time_base_of_the_observations(mixture):
+    """Stamping the observed block 5 s later moves the predicted times, end and onset by 5 s.
+
+    The posterior, the predicted positions and the per-task duration estimates (counted from
+    the first observed sample) do not move. Negative control: the unshifted prediction's
+    times are not the shifted ones.
+    """
+    rng = np.random.default_rng(1)
+    demos, times = dataset(rng, n=6)
+    t, y = reach(GOALS["b"], 0.8, onset=0.2, rng=rng)
+    model = IntentionModel(n_basis=8, noise=1e-5).fit(demos, times)
+    call = model.predict_mixture if mixture else model.predict
+    a, b = call(t[:35], y[:35]), call(t[:35] + 5.0, y[:35])
+    np.testing.assert_allclose(b.times, a.times + 5.0, rtol=0, atol=1e-12)
+    assert b.times[0] == pytest.approx(t[34] + 5.0, abs=1e-12)
+    assert b.end_time == pytest.approx(a.end_time + 5.0, abs=1e-12)
+    assert b.onset == pytest.approx(a.onset + 5.0, abs=1e-12)
+    np.testing.assert_allclose(b.mean, a.mean, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b.recognition.posterior, a.recognition.posterior, atol=1e-12)
+    for task in model.tasks_:
+        da, db = a.recognition.durations[task], b.recognition.durations[task]
+        assert db.onset == pytest.approx(da.onset, abs=1e-12)
+        assert db.duration == pytest.approx(da.duration, abs=1e-12)
+    assert not np.allclose(a.times, b.times)
+
+
 @pytest.mark.parametrize("tau", [None, 0.05])
 def test_block_likelihood_equals_scipy_with_the_dense_covariance(tau):
     """The evidence at a known duration is N(y; Phi mu, Phi Sigma Phi^T + R) (issue 4, item 4).

@@ -117,3 +117,71 @@ def test_the_inner_choices_per_fold_are_saved_with_the_configuration(tmp_path):
     assert all(0.0 <= float(w) <= 1.0 for w in choices[name])
     # a later run in the same process keeps only its own choices (none for onset)
     assert json.loads((tmp_path / "again.config.json").read_text())["choices_per_fold"] == {}
+
+
+def test_tau_grid_without_hyper_from_is_refused(tmp_path, capsys):
+    """--tau-grid was silently ignored without --hyper-from (nothing to tune it on)."""
+    import pytest
+
+    data = write_dataset(tmp_path / "synth", np.random.default_rng(0))
+    with pytest.raises(SystemExit) as exc:
+        seed_eval.main(["--data", str(data), "--methods", "onset", "--tau-grid", "0.1"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--tau-grid tunes the OU noise on the --hyper-from demonstrations" in err
+    assert "leave-one-out" not in err  # no test was run
+
+
+def test_a_protocol_point_where_every_test_is_skipped_is_reported(tmp_path, capsys):
+    """Such a point had no row and no word: it is now named on stderr and in .config.json.
+
+    The synthetic reaches last 1-1.5 s: a 5 s window covers every one of them, while the
+    0.3 s window and the 30 % fraction give rows (the negative control: not listed).
+    """
+    import json
+
+    data = write_dataset(tmp_path / "synth", np.random.default_rng(0))
+    out = tmp_path / "rows.json"
+    argv = ["--data", str(data), "--methods", "onset", "--observed", "0.3", "--window-s", "0.3,5"]
+    seed_eval.main([*argv, "--json", str(out)])
+    rows = json.loads(out.read_text())
+    assert sorted((r["protocol"], r["observed"]) for r in rows) == [
+        ("fraction", 0.3),
+        ("window", 0.3),
+    ]
+    err = capsys.readouterr().err
+    assert "no row for synth onset window 5: every test skipped (12 would observe" in err
+    assert err.count("no row for") == 1  # the points with rows are not listed
+    meta = json.loads((tmp_path / "rows.config.json").read_text())
+    assert meta["protocols_without_rows"] == [
+        {
+            "dataset": "synth",
+            "method": "onset",
+            "protocol": "window",
+            "observed": 5.0,
+            "n_skipped_whole_movement": 12,
+            "n_skipped_too_long": 0,
+        }
+    ]
+    # a second run in the same process reports only its own points
+    seed_eval.main([*argv[:-1], "0.3", "--json", str(tmp_path / "again.json")])
+    assert json.loads((tmp_path / "again.config.json").read_text())["protocols_without_rows"] == []
+    assert "no row for" not in capsys.readouterr().err
+
+
+def test_a_point_skipped_for_blocks_longer_than_the_training_is_counted_as_such():
+    """At 1.2 s every short reach (0.7 s) is covered and the one long reach outlasts the rest."""
+    seed_eval.NO_ROWS.clear()
+    rng = np.random.default_rng(0)
+    data = {}
+    for k, g in GOALS.items():  # three short reaches per task, and one long one for task a
+        data[k] = []
+        for dur in (0.5, 0.5, 0.5, 2.0) if k == "a" else (0.5, 0.5, 0.5):
+            t, y = reach(np.asarray(g), dur, 0.2, rng=rng)
+            data[k].append(SimpleNamespace(time=t, position=y, wrench=np.zeros((t.size, 6))))
+    rows = seed_eval.evaluate("synthetic", data, ["onset"], [0.3], [1.2])
+    assert [(r["protocol"], r["observed"], r["n_tests"]) for r in rows] == [("fraction", 0.3, 10)]
+    (point,) = seed_eval.NO_ROWS  # the 30 % point has a row: not listed
+    assert (point["protocol"], point["observed"]) == ("window", 1.2)
+    assert point["n_skipped_whole_movement"] == 9 and point["n_skipped_too_long"] == 1
+    seed_eval.NO_ROWS.clear()

@@ -147,9 +147,14 @@ def test_tuning_on_a_single_class_folder_and_the_ou_stage(tmp_path, monkeypatch)
     sim = write_dataset(tmp_path / "sim", np.random.default_rng(1))
     calls = []
     stub_tuning(monkeypatch, calls)
-    monkeypatch.setattr(seed_eval, "TAU_GRID", (0.05, 0.2))
     one = tmp_path / "one"  # one class folder, below it the recordings
     shutil.copytree(sim / "b", one / "b" / "deeper")
+    monkeypatch.setattr(seed_eval, "TAU_GRID", (0.05, 0.2))
+    for folder in (sim / "b", one):  # the OU stage was silently left out here: now refused
+        with pytest.raises(SystemExit, match="--tau-grid needs a --hyper-from folder of at least"):
+            seed_eval.tune_hyperparameters(folder)
+        assert calls == []  # before any tuning
+    monkeypatch.setattr(seed_eval, "TAU_GRID", ())
     for folder in (sim / "b", one):
         calls.clear()
         text = seed_eval.tune_hyperparameters(folder)
@@ -162,6 +167,7 @@ def test_tuning_on_a_single_class_folder_and_the_ou_stage(tmp_path, monkeypatch)
                 np.testing.assert_array_equal(t, load_record(p).time)
         assert "noise_time_constant" not in seed_eval.BEST_CANDIDATES[0]  # no OU stage
     shutil.rmtree(sim / "c")  # two classes: the multi-task score and the OU stage
+    monkeypatch.setattr(seed_eval, "TAU_GRID", (0.05, 0.2))
     calls.clear()
     text = seed_eval.tune_hyperparameters(sim)
     assert [c[0] for c in calls] == ["multi"] * 4
@@ -180,5 +186,6 @@ def test_tuning_on_a_single_class_folder_and_the_ou_stage(tmp_path, monkeypatch)
     assert onset["onset_threshold"] == 0.01 and start["onset_threshold"] is None
     assert "then OU noise" in text and "'noise_time_constant': 0.2" in text
     (tmp_path / "empty").mkdir()
+    monkeypatch.setattr(seed_eval, "TAU_GRID", ())
     with pytest.raises(SystemExit, match="no record"):
         seed_eval.tune_hyperparameters(tmp_path / "empty")

@@ -402,3 +402,18 @@ def test_the_best_learnt_policy_is_chosen_among_those_evaluated_at_the_release()
     line = findings(compare.markdown(ENV, rl, promp, cost))[-1]
     assert line.startswith("- 80% release: ProMP agent 0.0 % vs the best RL method without")
     assert "(PPO + history, mean over seeds) 0.0 %: tie" in line
+
+
+def test_a_release_one_side_lacks_is_said_not_compared():
+    """A release without a ProMP row printed 'ProMP agent nan % ... RL ahead'."""
+    rl, promp, cost = results()
+    for r in rl["ppo"]:
+        r["rows"].append(dict(r["rows"][0], release=0.8, success_pct=50.0))
+    promp.append(dict(promp[0], release=0.9, success_pct=50.0))
+    lines = findings(compare.markdown(ENV, rl, promp, cost))
+    assert lines[-2:] == [
+        "- 80% release: not compared (no ProMP row).",
+        "- 90% release: not compared (no RL row).",
+    ]
+    assert not any("nan" in line for line in lines)
+    assert len(lines) == 5 and all("ProMP agent" in line for line in lines[:3])

@@ -495,6 +495,8 @@ class IntentionModel:
             value = getattr(self, name)
             if value is not None and not _positive_finite(value):
                 raise ValueError(f"{name} must be a positive finite number or None, got {value!r}")
+        if self.onset_dims is None:  # needed before the dims are known (the onsets)
+            raise ValueError("onset_dims must be a sequence of dimension indices, got None")
         if self.max_dwell is not None and not (
             isinstance(self.max_dwell, int | np.integer) and self.max_dwell >= 0
         ):
@@ -693,14 +695,18 @@ class IntentionModel:
     def longest_block(self) -> float:
         """Longest observed block (s, first to last sample) the model accepts.
 
-        The wait plus the movement of the longest training demonstration: a block that
-        lasts longer cannot be explained by any duration the model knows, and
+        The wait plus the movement of the longest training demonstration (with
+        ``arrival_threshold``, plus its wait at the goal, where the phase stays at 1): a block
+        that lasts longer cannot be explained by any duration the model knows, and
         :meth:`recognise` and :meth:`predict` refuse it.
         """
         self._check_fitted()
         longest = self.__dict__.get("_longest")
         if longest is None:
-            longest = max(float(np.max(pm.durations_ + pm.onsets_)) for pm in self.promps_.values())
+            longest = max(
+                float(np.max(pm.onsets_ + pm.durations_ + pm.end_dwells_))
+                for pm in self.promps_.values()
+            )
             self._longest = longest
         return longest
 
@@ -719,9 +725,7 @@ class IntentionModel:
         n = self.n_dims_
         for name in ("onset_dims", "recognition_dims", "duration_dims"):
             value = getattr(self, name)
-            if value is None:
-                if name == "onset_dims":
-                    raise ValueError("onset_dims must be a sequence of dimension indices, got None")
+            if value is None:  # onset_dims None is refused before (_check_hyperparameters)
                 continue
             dims = _dim_tuple(value, name)
             if name == "onset_dims" and dims == (0, 1, 2):

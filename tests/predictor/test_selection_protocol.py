@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from synthetic_reaches import dataset
 
+from predictor.recognition import IntentionModel
 from predictor.selection import cross_validate, inner_posteriors, observed_counts, resample_span
 
 
@@ -24,8 +25,19 @@ def test_resample_span_with_two_samples_or_no_span():
     np.testing.assert_array_equal(resample_span(np.full(3, 2.0), y3, n=4), np.repeat(y3[-1:], 4, 0))
 
 
-def test_a_block_longer_than_any_candidate_accepts_is_left_out_for_all():
-    """Two candidates, one of which accepts shorter blocks: the tests are that one's."""
+def test_a_block_longer_than_any_candidate_accepts_is_left_out_for_all(monkeypatch):
+    """Two candidates, one of which accepts shorter blocks: the tests are that one's.
+
+    Every fitted model now accepts its fold's longest recording (an arrival model's
+    ``longest_block`` used to leave out the wait at the goal, which this test relied on), so
+    the candidate that accepts less is a stand-in: the arrival model, 0.3 s shorter.
+    """
+    real = IntentionModel.longest_block
+    monkeypatch.setattr(
+        IntentionModel,
+        "longest_block",
+        lambda self: real(self) - (0.3 if self.arrival_threshold else 0.0),
+    )
     demos, times = dataset(np.random.default_rng(0), n=4)
     whole = dict(n_basis=6, noise=1e-6)
     arrival = dict(n_basis=6, noise=1e-6, arrival_threshold=0.01)  # shorter longest_block

@@ -182,14 +182,20 @@ def test_the_adaptive_grid_matches_the_exhaustive_one_when_candidates_are_ruled_
         )
 
 
-def test_speed_components_split_by_recording_length_whatever_the_order():
-    """``n_components`` groups a task's demonstrations by speed, not by their order."""
-    rng = np.random.default_rng(13)
-    durations = rng.permutation(np.linspace(0.5, 1.3, 8))
+def reaches_of_durations(durations, rng):
+    """One reach of each duration (after a 0.2 s wait) to every goal: demos and times."""
     demos, times = {}, {}
     for k, g in GOALS.items():
         pairs = [reach(np.asarray(g), d, onset=0.2, rng=rng) for d in durations]
         times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
+    return demos, times
+
+
+def test_speed_components_split_by_recording_length_whatever_the_order():
+    """``n_components`` groups a task's demonstrations by speed, not by their order."""
+    rng = np.random.default_rng(13)
+    durations = rng.permutation(np.linspace(0.5, 1.3, 8))
+    demos, times = reaches_of_durations(durations, rng)
     model = IntentionModel(
         n_basis=6, noise=1e-4, n_durations=16, n_components=2, min_component_demos=4
     ).fit(demos, times)
@@ -439,10 +445,7 @@ def test_speed_components_are_cut_at_quantiles_of_the_log_length():
     three, two and three demonstrations in the fast, middle and slow components."""
     rng = np.random.default_rng(26)
     durations = rng.permutation(np.geomspace(0.5, 1.2, 8))
-    demos, times = {}, {}
-    for k, g in GOALS.items():
-        pairs = [reach(np.asarray(g), d, onset=0.2, rng=rng) for d in durations]
-        times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
+    demos, times = reaches_of_durations(durations, rng)
     model = IntentionModel(
         n_basis=5, noise=1e-4, n_durations=12, n_components=3, min_component_demos=2
     ).fit(demos, times)

@@ -55,20 +55,31 @@ def _label(key: tuple) -> str:
     return ", ".join(f"{n}={v}" for n, v in zip(IDENTITY, key, strict=True) if v is not None)
 
 
+def _matched(old: list[dict], new: list[dict]) -> tuple[list[tuple[dict, dict | None]], list]:
+    """Pair each committed row with its regenerated row (None if missing), by identity keys.
+
+    Rows sharing their keys are paired in the order of the files. Also returns the keys of the
+    regenerated rows left unpaired (one entry per row).
+    """
+    by_key: dict[tuple, list[dict]] = {}
+    for r in new:
+        by_key.setdefault(_key(r), []).append(r)
+    out = []
+    for row in old:
+        same = by_key.get(_key(row))
+        out.append((row, same.pop(0) if same else None))
+    return out, [k for k, rs in by_key.items() for _ in rs]
+
+
 def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
     """List the differences between two row lists (empty when they agree), one line each.
 
     Rows are matched by their identity keys; rows sharing them, in the order of the files.
     """
-    by_key: dict[tuple, list[dict]] = {}
-    for r in new:
-        by_key.setdefault(_key(r), []).append(r)
+    pairs_, extra = _matched(old, new)
     diffs = []
-    for row in old:
-        k = _key(row)
-        same = by_key.get(k)
-        other = same.pop(0) if same else None
-        label = _label(k)
+    for row, other in pairs_:
+        label = _label(_key(row))
         if other is None:
             diffs.append(f"row {label}: missing from the new file")
             continue
@@ -77,7 +88,7 @@ def compare_rows(old: list[dict], new: list[dict]) -> list[str]:
                 continue
             if other.get(field) != value:
                 diffs.append(f"row {label}: {field} {value!r} -> {other.get(field)!r}")
-    diffs += [f"row {_label(k)}: only in the new file" for k, rs in by_key.items() for _ in rs]
+    diffs += [f"row {_label(k)}: only in the new file" for k in extra]
     return diffs
 
 
@@ -86,14 +97,10 @@ def new_fields(old: list[dict], new: list[dict]) -> list[str]:
 
     Rows are matched as in :func:`compare_rows`; identity keys and ignored fields are left out.
     """
-    by_key: dict[tuple, list[dict]] = {}
-    for r in new:
-        by_key.setdefault(_key(r), []).append(r)
     extra: set[str] = set()
-    for row in old:
-        same = by_key.get(_key(row))
-        if same:
-            extra |= set(same.pop(0)) - set(row) - IGNORED - set(IDENTITY)
+    for row, other in _matched(old, new)[0]:
+        if other is not None:
+            extra |= set(other) - set(row) - IGNORED - set(IDENTITY)
     return sorted(extra)
 
 

@@ -324,12 +324,10 @@ def markdown(
         learned = [a for a in rl if not a.startswith("sac_her")]
         for rel in releases if learned else ():  # SAC + HER alone (told the goal): none
             have = [a for a in learned if rel in stats[a]["success_pct"]]
-            if rel not in stats["promp"]["success_pct"] or not have:
-                # nothing to compare: a missing side is said, never a "nan %" verdict
-                lines.append(
-                    f"- {rel:.0%} release: not compared (no "
-                    f"{'ProMP' if rel not in stats['promp']['success_pct'] else 'RL'} row)."
-                )
+            pm_has = rel in stats["promp"]["success_pct"]
+            lacking = "ProMP" if not pm_has else None if have else "RL"
+            if lacking:  # nothing to compare: said, never a "nan %" verdict
+                lines.append(f"- {rel:.0%} release: not compared (no {lacking} row).")
                 continue
             pm = stats["promp"]["success_pct"][rel][0]
             best = max(have, key=lambda a: stats[a]["success_pct"][rel][0])

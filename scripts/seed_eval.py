@@ -388,12 +388,12 @@ def main(argv=None):
         ap.error("--tau-grid tunes the OU noise on the --hyper-from demonstrations: give both")
     if args.hyper_from is not None and not args.hyper_from.is_dir():
         ap.error(f"--hyper-from expects a folder of recordings, got {args.hyper_from}")
-    if args.hyper_from is not None and _overlapping(args.hyper_from, folders):
+    overlap = [] if args.hyper_from is None else _overlapping(args.hyper_from, folders)
+    if overlap:
         # the grid is searched on other demonstrations, never on the evaluated ones
         ap.error(
             f"--hyper-from {args.hyper_from} overlaps the evaluated --data folder(s) "
-            f"{[str(f) for f in _overlapping(args.hyper_from, folders)]}: hyperparameters "
-            "would be tuned on test demonstrations"
+            f"{[str(f) for f in overlap]}: hyperparameters would be tuned on test demonstrations"
         )
     try:  # every dataset is read before any work
         datasets = {f.name: dict(load_dataset(f)) for f in folders}

@@ -268,7 +268,9 @@ class DurationEstimate:
     duration : float
         Point estimate of the duration after the onset (s): MAP for ``bayes``.
     duration_mean : float
-        Posterior mean (``bayes``) or the point estimate (others).
+        Duration that predictions use (s after the onset; :attr:`end_time` adds the onset):
+        for ``bayes`` the posterior mean of log T, exponentiated, or the MAP when the model's
+        ``point_estimate`` is ``"map"``; the point estimate for the others.
     onset : float
         Onset time used (s after the start of the recording).
     grid : ndarray, shape (J,)

@@ -1282,15 +1282,16 @@ class IntentionModel:
         tt, yy, obs_dims, onset = self._prepare(t, y, dims)
         return self._recognise_block(tt, yy, obs_dims, onset, int(np.asarray(t).size), method)
 
-    def end_dwell(self, task: str, duration: float) -> float:
+    def end_dwell(self, task: str | None, duration: float) -> float:
         """Rest (s) that a prediction adds after the duration of ``task``.
 
         With ``arrival_threshold`` the duration ends at the arrival and the hand then rests
-        ``end_dwell_ratio_[task]`` times it; otherwise the rest is 0.
+        ``end_dwell_ratio_[task]`` times it (a task unknown to the model, or None, takes the
+        tasks' median ratio, as in :meth:`duration_of_span`); otherwise the rest is 0.
 
         Parameters
         ----------
-        task : str
+        task : str or None
         duration : float
             Duration T (s), from the onset.
 
@@ -1298,7 +1299,15 @@ class IntentionModel:
         -------
         float
         """
-        return self.end_dwell_ratio_.get(task, 0.0) * duration if self.arrival_threshold else 0.0
+        if not self.arrival_threshold:
+            return 0.0
+        return self._end_dwell_ratio(task) * duration
+
+    def _end_dwell_ratio(self, task: str | None) -> float:
+        ratio = self.end_dwell_ratio_.get(task) if task is not None else None
+        if ratio is None:
+            ratio = float(np.median([self.end_dwell_ratio_[k] for k in self.tasks_]))
+        return float(ratio)
 
     def duration_of_span(self, task: str | None, span: float) -> float:
         """Duration whose prediction lasts ``span`` from the onset.
@@ -1318,10 +1327,7 @@ class IntentionModel:
         """
         if not self.arrival_threshold:
             return float(span)
-        ratio = self.end_dwell_ratio_.get(task) if task is not None else None
-        if ratio is None:
-            ratio = float(np.median([self.end_dwell_ratio_[k] for k in self.tasks_]))
-        return float(span) / (1.0 + ratio)
+        return float(span) / (1.0 + self._end_dwell_ratio(task))
 
     def _predict_task(
         self,

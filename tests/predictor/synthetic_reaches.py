@@ -28,3 +28,16 @@ def dataset(rng, n=8, onset=0.2):
             demos[k].append(y)
             times[k].append(t)
     return demos, times
+
+
+def farther_when_longer(rng, n=6):
+    """Reaches lasting 0.6-1.4 s whose distance grows as the duration to the 4th power: one
+    that travels farther in its first samples lasts longer, so the ``model`` estimator's
+    regression of 1 / T on the displacement has a negative slope. No wait before them."""
+    demos, times = {}, {}
+    for k, g in GOALS.items():
+        pairs = [
+            reach(np.asarray(g) * (d / 0.8) ** 4, d, rng=rng) for d in np.linspace(0.6, 1.4, n)
+        ]
+        times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
+    return demos, times

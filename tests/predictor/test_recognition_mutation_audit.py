@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 from scipy.special import logsumexp as scipy_logsumexp
-from synthetic_reaches import GOALS, dataset, reach
+from synthetic_reaches import GOALS, dataset, farther_when_longer, reach
 
 from predictor.promp import NotFittedError
 from predictor.recognition import IntentionModel, logsumexp
@@ -523,16 +523,11 @@ def test_the_model_estimator_is_the_2017_regression_of_one_over_t_on_the_displac
     distance delta each training demonstration travels during its first n samples; the
     duration of a block of n samples that travelled x is 1 / (a + b x), within the grid.
 
-    Longer reaches are slower here (goal scale ~ T^4), so b < 0 and a block that travels far
+    Longer reaches travel farther here (goal scale ~ T^4), so b < 0 and a block that travels far
     gets a long duration: the expected values lie in the grid's top cell and beyond it.
     """
     rng = np.random.default_rng(30)
-    demos, times = {}, {}
-    for k, g in GOALS.items():
-        pairs = [
-            reach(np.asarray(g) * (d / 0.8) ** 4, d, rng=rng) for d in np.linspace(0.6, 1.4, 6)
-        ]
-        times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
+    demos, times = farther_when_longer(rng)
     model = IntentionModel(n_basis=6, noise=1e-4, n_durations=16, onset_threshold=None)
     model.fit(demos, times)
     grid, n = model.grid_, 40

@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from synthetic_reaches import GOALS, dataset, reach
+from synthetic_reaches import GOALS, dataset, farther_when_longer, reach
 
 from predictor.online import IntentionPredictor
 from predictor.recognition import IntentionModel
@@ -160,14 +160,9 @@ def test_the_model_estimator_gives_the_longest_candidate_when_alpha_is_not_posit
     """``model`` regresses alpha = 1 / T on the displacement; when the regression gives
     alpha <= 0 (a block that travelled farther than any slow training reach), the duration is
     the longest candidate of the grid, not a negative or infinite one clipped to the shortest.
-    Longer reaches are slower here (goal scale ~ T^4), so the slope b is negative."""
+    Longer reaches travel farther here (goal scale ~ T^4), so the slope b is negative."""
     rng = np.random.default_rng(8)
-    demos, times = {}, {}
-    for k, g in GOALS.items():
-        pairs = [
-            reach(np.asarray(g) * (d / 0.8) ** 4, d, rng=rng) for d in np.linspace(0.6, 1.4, 6)
-        ]
-        times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
+    demos, times = farther_when_longer(rng)
     model = IntentionModel(n_basis=6, noise=1e-4, n_durations=16, onset_threshold=None)
     model.fit(demos, times)
     n = 40

@@ -324,9 +324,12 @@ def markdown(
         learned = [a for a in rl if not a.startswith("sac_her")]
         for rel in releases if learned else ():  # SAC + HER alone (told the goal): none
             have = [a for a in learned if rel in stats[a]["success_pct"]]
-            pm_has = rel in stats["promp"]["success_pct"]
-            lacking = "ProMP" if not pm_has else None if have else "RL"
-            if lacking:  # nothing to compare: said, never a "nan %" verdict
+            lacking = None  # a side without a row: said, never a "nan %" verdict
+            if rel not in stats["promp"]["success_pct"]:
+                lacking = "ProMP"
+            elif not have:
+                lacking = "RL"
+            if lacking:
                 lines.append(f"- {rel:.0%} release: not compared (no {lacking} row).")
                 continue
             pm = stats["promp"]["success_pct"][rel][0]

@@ -556,8 +556,9 @@ def test_constructor_non_numbers_are_refused_by_type():
     assert env.frame_skip == 5 and env.max_hand_speed == 0.5 and env.success_radius == 1.0
 
 
-def test_instability_raises_instead_of_continuing_from_a_reset_sim():
+def test_instability_raises_instead_of_continuing_from_a_reset_sim(tmp_path, monkeypatch):
     """Bug 3: MuJoCo's bad-acceleration warning (it resets the sim itself) is an error."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes the warning to MUJOCO_LOG.TXT in the cwd
     stiff = {"max_force": 1e6, "stiffness": 1e5, "damping": 0.0}
     env = make("icub_collab_env/Heights-v3", human_kwargs=stiff).unwrapped
     env.reset(seed=0, options={"full_demo": True})

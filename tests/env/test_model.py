@@ -102,7 +102,9 @@ def test_cache_dir_env_override(tmp_path, monkeypatch):
     model = M.load_model()
     files = list(tmp_path.glob("iCubErzelli02_*.mjb"))
     assert len(files) == 1 and model.njnt == 7
-    # A corrupt cache file is rebuilt, not fatal.
+    # A corrupt cache file is rebuilt, not fatal (MuJoCo logs its warning to MUJOCO_LOG.TXT in
+    # the working directory: keep it out of the checkout).
+    monkeypatch.chdir(tmp_path)
     files[0].write_bytes(b"garbage")
     assert M.load_model().njnt == 7
     assert files[0].read_bytes() != b"garbage"  # the cache file itself was rebuilt

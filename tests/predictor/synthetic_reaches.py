@@ -41,3 +41,12 @@ def farther_when_longer(rng, n=6):
         ]
         times[k], demos[k] = [p[0] for p in pairs], [p[1] for p in pairs]
     return demos, times
+
+
+def append_jump(demos, times, rng, n_samples, jump_at, task="a"):
+    """Append to ``task`` a demonstration of ``n_samples`` at 100 Hz that rests at the origin,
+    jumps to ``GOALS[task]`` at sample ``jump_at`` and stays there (noise 1e-5 m)."""
+    y = np.zeros((n_samples, 3))
+    y[jump_at:] = GOALS[task]
+    demos[task].append(y + 1e-5 * rng.standard_normal(y.shape))
+    times[task].append(np.arange(n_samples) * 0.01)

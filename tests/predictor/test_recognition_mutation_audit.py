@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 from scipy.special import logsumexp as scipy_logsumexp
-from synthetic_reaches import GOALS, dataset, farther_when_longer, reach
+from synthetic_reaches import GOALS, append_jump, dataset, farther_when_longer, reach
 
 from predictor.promp import NotFittedError
 from predictor.recognition import IntentionModel, logsumexp
@@ -249,10 +249,7 @@ def test_a_demonstration_that_jumps_to_its_goal_lasts_two_samples():
             y = np.vstack([y, np.repeat(y[-1:], 20, axis=0)])
             demos[k].append(y)
             times[k].append(np.arange(len(y)) * 0.01)
-    jump = np.zeros((60, 3))
-    jump[30:] = GOALS["a"]
-    demos["a"].append(jump + 1e-5 * rng.standard_normal(jump.shape))
-    times["a"].append(np.arange(60) * 0.01)
+    append_jump(demos, times, rng, n_samples=60, jump_at=30)
     model = IntentionModel(n_basis=6, noise=1e-4, arrival_threshold=0.01).fit(demos, times)
     pm = model.promps_["a"]
     assert pm.onsets_[-1] == pytest.approx(0.30)

@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from synthetic_reaches import GOALS, dataset, farther_when_longer, reach
+from synthetic_reaches import GOALS, append_jump, dataset, farther_when_longer, reach
 
 from predictor.online import IntentionPredictor
 from predictor.recognition import IntentionModel
@@ -256,10 +256,7 @@ def test_an_arrival_model_accepts_a_demonstration_that_moves_at_its_last_samples
     recording (not the two samples a duration otherwise lasts at least)."""
     rng = np.random.default_rng(13)
     demos, times = with_waits_at_the_goal(rng)
-    late = np.zeros((40, 3))
-    late[-2:] = GOALS["a"]
-    demos["a"].append(late + 1e-5 * rng.standard_normal(late.shape))
-    times["a"].append(np.arange(40) * 0.01)
+    append_jump(demos, times, rng, n_samples=40, jump_at=38)
     model = IntentionModel(n_basis=6, noise=1e-4, arrival_threshold=0.005).fit(demos, times)
     pm = model.promps_["a"]
     assert pm.onsets_[-1] == pytest.approx(0.38)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any, Protocol, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -40,6 +40,7 @@ __all__ = [
     "ObsLayout",
     "ProMPAgent",
     "saturate",
+    "sb3_predict",
     "track_path",
 ]
 
@@ -244,6 +245,58 @@ def track_path(
         p_des = (1 - w) * ref_pos[i - 1] + w * ref_pos[i]
         v_ff = (1 - w) * ref_vel[i - 1] + w * ref_vel[i]
     return saturate((v_ff + gain * (p_des - palm)) / max_speed), i
+
+
+class _ActingPolicy(Protocol):
+    def reset(self) -> None: ...
+
+    def act(self, obs: NDArray[np.float64]) -> NDArray[np.float32]: ...
+
+
+def sb3_predict(
+    policy: _ActingPolicy,
+    observation: ArrayLike,
+    state: Any = None,
+    episode_start: ArrayLike | None = None,
+) -> tuple[NDArray[np.float32], Any]:
+    """Stable-baselines3-style ``predict`` for a policy with ``reset()`` and ``act(obs)``.
+
+    Parameters
+    ----------
+    policy : object with ``reset()`` and ``act(obs) -> action``
+        A single-env agent (:class:`ProMPAgent`, the reference agents).
+    observation : array-like, shape (n_obs,) or (1, n_obs)
+        One observation, or a batch of one (as from a ``VecEnv``).
+    state : any
+        Returned unchanged (the agents have no recurrent state).
+    episode_start : array-like of bool, optional
+        When its first entry is true, the policy resets before acting.
+
+    Returns
+    -------
+    action : numpy.ndarray of float32, shape (n_act,) or (1, n_act)
+        Same batch layout as the observation.
+    state : any
+        ``state``, unchanged.
+
+    Raises
+    ------
+    ValueError
+        For a batch of more than one observation.
+    """
+    obs = np.asarray(observation, dtype=np.float64)
+    batched = obs.ndim == 2
+    if batched:
+        if obs.shape[0] != 1:
+            raise ValueError(
+                f"{type(policy).__name__} drives one env: expected a batch of one observation, "
+                f"got a batch of {obs.shape[0]}"
+            )
+        obs = obs[0]
+    if episode_start is not None and bool(np.asarray(episode_start).ravel()[0]):
+        policy.reset()
+    action = policy.act(obs)
+    return (action[None] if batched else action), state
 
 
 class ProMPAgent:
@@ -618,18 +671,7 @@ class ProMPAgent:
         state : any
             ``state``, unchanged.
         """
-        obs = np.asarray(observation, dtype=np.float64)
-        batched = obs.ndim == 2
-        if batched:
-            if obs.shape[0] != 1:
-                raise ValueError(
-                    f"ProMPAgent drives one env; got a batch of {obs.shape[0]} observations"
-                )
-            obs = obs[0]
-        if episode_start is not None and bool(np.asarray(episode_start).ravel()[0]):
-            self.reset()
-        action = self.act(obs)
-        return (action[None] if batched else action), state
+        return sb3_predict(self, observation, state, episode_start)
 
     # ------------------------------------------------------------------ diagnostics
     @property

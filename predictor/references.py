@@ -26,7 +26,14 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .agent import ObsLayout, ProMPAgent, quat_error_world, saturate, track_path
+from .agent import (
+    ObsLayout,
+    ProMPAgent,
+    quat_error_world,
+    saturate,
+    sb3_predict,
+    track_path,
+)
 from .duration import detect_onset
 
 __all__ = [
@@ -211,16 +218,7 @@ class ReleaseAgent:
         action : numpy.ndarray of float32
         state : any
         """
-        obs = np.asarray(observation, dtype=np.float64)
-        batched = obs.ndim == 2
-        if batched:
-            if obs.shape[0] != 1:
-                raise ValueError(f"expected a batch of one observation, got {obs.shape[0]}")
-            obs = obs[0]
-        if episode_start is not None and bool(np.asarray(episode_start).ravel()[0]):
-            self.reset()
-        action = self.act(obs)
-        return (action[None] if batched else action), state
+        return sb3_predict(self, observation, state, episode_start)
 
 
 class HoldAgent(ReleaseAgent):

@@ -84,6 +84,25 @@ def test_reference_agents_basic_behaviour():
         NearestAgent({})
 
 
+@pytest.mark.parametrize("name", ["hold", "extrapolate", "nearest"])
+def test_reference_agents_predict_like_sb3(name):
+    """A batch of one comes back as a batch of one, ``episode_start`` resets the agent, and a
+    batch of two is refused with the agent's class named, as for the ProMP agent."""
+    env = gym.make(HEIGHTS)
+    agent = make_agent(name, env)
+    obs, _ = env.reset(seed=0, options={"target": 0, "release_fraction": 0.3})
+    single, state = agent.predict(obs, state="s")
+    batch, _ = agent.predict(obs[None], episode_start=np.array([True]))
+    assert state == "s" and single.shape == (3,) and batch.shape == (1, 3)
+    assert single.dtype == batch.dtype == np.float32
+    np.testing.assert_array_equal(batch[0], single)
+    agent.phase, agent.release_time_ = "released", 1.0  # as after a release
+    agent.predict(obs[None], episode_start=np.array([True]))
+    assert agent.phase == "guided" and agent.release_time_ is None
+    with pytest.raises(ValueError, match=f"{type(agent).__name__}.*batch of one.*got a batch of 2"):
+        agent.predict(np.stack([obs, obs]))
+
+
 def test_nearest_refuses_a_non_finite_motion():
     """NaN palm position or velocity made every alignment NaN: a KeyError(None) came out."""
     env = gym.make(HEIGHTS)

@@ -425,16 +425,17 @@ def test_record_video(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
+    folder = tmp_path / "videos"  # a new folder: RecordVideo warns when it would overwrite one
     venv = RecordVideo(
         make("icub_collab_env/FLT-v0", render_mode="rgb_array", width=64, height=48),
-        str(tmp_path),
+        str(folder),
         episode_trigger=lambda k: True,
     )
     venv.reset(seed=0)
     for _ in range(5):
         venv.step(np.zeros(3, dtype=np.float32))
     venv.close()
-    assert list(tmp_path.glob("*.mp4"))
+    assert list(folder.glob("*.mp4"))
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)

@@ -23,6 +23,21 @@ DWELL_THRESHOLD = 0.005
 RECORD_TAIL_S = 0.1
 
 
+def _hand_positions(hand: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``hand`` as a float array, refused unless it is a finite (n_samples >= 1, 3) array."""
+    arr = np.asarray(hand, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
+        raise ValueError(
+            f"expected hand positions of shape (n_samples >= 1, 3), got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(
+            f"expected finite hand positions, got {int(np.sum(~np.isfinite(arr)))} NaN or "
+            "infinite values"
+        )
+    return arr
+
+
 def write_record(
     path: str | Path,
     time: NDArray[np.float64],
@@ -73,8 +88,14 @@ def dwell_end(hand: NDArray[np.float64]) -> int | None:
     Returns
     -------
     int or None
+
+    Raises
+    ------
+    ValueError
+        If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
-    dist = np.linalg.norm(np.asarray(hand, dtype=float) - hand[0], axis=1)
+    hand = _hand_positions(hand)
+    dist = np.linalg.norm(hand - hand[0], axis=1)
     moved = np.nonzero(dist > DWELL_THRESHOLD)[0]
     return int(moved[0]) if moved.size else None
 
@@ -94,8 +115,15 @@ def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, f
     dict
         ``duration_s`` (number of samples times ``dt``), ``path_length_m``, ``dwell_s`` (time
         until the hand is ``DWELL_THRESHOLD`` away from its start), ``straightness`` (path length
-        over start-end distance).
+        over start-end distance; NaN when the hand ends within 1e-9 m of where it started, where
+        the ratio is undefined).
+
+    Raises
+    ------
+    ValueError
+        If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
+    hand = _hand_positions(hand)
     steps = np.linalg.norm(np.diff(hand, axis=0), axis=1)
     path = float(steps.sum())
     onset = dwell_end(hand)
@@ -142,8 +170,13 @@ def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, flo
     dict
         ``movement_s`` and ``progress_10``, ``progress_50``, ``progress_90`` (fractions in
         [0, 1]; 1 when a level is never reached).
+
+    Raises
+    ------
+    ValueError
+        If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
-    hand = np.asarray(hand, dtype=float)
+    hand = _hand_positions(hand)
     onset = dwell_end(hand)
     onset = len(hand) - 1 if onset is None else onset
     span = max(len(hand) - 1 - onset, 1)
@@ -172,8 +205,13 @@ def path_shape(hand: NDArray[np.float64]) -> NDArray[np.float64]:
     -------
     numpy.ndarray, shape (2, 3)
         Root-frame coefficients (m) of ``sin(pi u)`` (row 0) and ``sin(2 pi u)`` (row 1).
+
+    Raises
+    ------
+    ValueError
+        If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
-    disp, chord, u = _chord_progress(np.asarray(hand, dtype=float))
+    disp, chord, u = _chord_progress(_hand_positions(hand))
     dev = disp - u[:, None] * chord
     u = np.clip(u, 0.0, 1.0)
     basis = np.stack([np.sin(np.pi * u), np.sin(2 * np.pi * u)], axis=1)
@@ -193,10 +231,19 @@ def summarise(trajectories: Iterable[NDArray[np.float64]], dt: float = 0.01) -> 
     Returns
     -------
     dict
-        Ranges (min, median, max) of duration, path length and dwell, the mean end point and the
-        per-axis end-point standard deviation (m).
+        ``n``; ``<key>_min``, ``<key>_median``, ``<key>_max`` for the keys of
+        :func:`trajectory_stats` (duration, path length, dwell, straightness); ``end_mean_x``,
+        ``end_mean_y``, ``end_mean_z``, the mean end point (m); ``end_std_m``, the standard
+        deviation of the end points along each axis, averaged over the three axes (m).
+
+    Raises
+    ------
+    ValueError
+        If there is no trajectory, or one is not a finite array of shape (n_samples >= 1, 3).
     """
-    trajs = list(trajectories)
+    trajs = [_hand_positions(t) for t in trajectories]
+    if not trajs:
+        raise ValueError("expected at least one trajectory to summarise, got none")
     stats = [trajectory_stats(t, dt) for t in trajs]
     ends = np.array([t[-1] for t in trajs])
     out: dict[str, float] = {"n": float(len(trajs))}

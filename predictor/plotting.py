@@ -34,10 +34,19 @@ def _axes(n: int, axes=None, sharex: bool = True):
     import matplotlib.pyplot as plt
 
     if axes is not None:
-        axes = np.atleast_1d(axes)
+        axes = np.atleast_1d(axes).ravel()
+        if axes.size != n:
+            raise ValueError(f"expected {n} axes (one per drawn dimension), got {axes.size}")
         return axes[0].figure, axes
     fig, axes = plt.subplots(n, 1, figsize=(6, 1.8 * n + 0.6), sharex=sharex, squeeze=False)
     return fig, axes[:, 0]
+
+
+def _check_dims(dims: Sequence[int], n_dims: int, what: str) -> None:
+    """Refuse drawn dimensions outside [0, n_dims) of ``what``."""
+    bad = [d for d in dims if not 0 <= int(d) < n_dims]
+    if bad or len(dims) == 0:
+        raise ValueError(f"dims must be indices in [0, {n_dims}) of the {what}, got {list(dims)}")
 
 
 def _name(d: int, names: Sequence[str] | None) -> str:
@@ -97,6 +106,7 @@ def plot_demonstrations(
     for c, (task, ys) in enumerate(demos.items()):
         for i, y in enumerate(ys):
             y = np.asarray(y, dtype=float)
+            _check_dims(dims, y.shape[1] if y.ndim == 2 else 0, f"demonstration {task!r}[{i}]")
             t = (
                 np.asarray(times[task][i], dtype=float)
                 if times is not None
@@ -134,6 +144,8 @@ def plot_prior(
     -------
     fig : matplotlib.figure.Figure
     """
+    for task, pm in promps.items():
+        _check_dims(dims, pm.n_dims_, f"ProMP {task!r}")
     fig, axes = _axes(len(dims), axes)
     z = np.linspace(0, 1, n_points)
     for c, (task, pm) in enumerate(promps.items()):
@@ -178,6 +190,7 @@ def plot_prediction(
     -------
     fig : matplotlib.figure.Figure
     """
+    _check_dims(dims, prediction.mean.shape[1], "prediction")
     fig, axes = _axes(len(dims), axes)
     t_obs, y_obs = np.asarray(t_obs, float), np.asarray(y_obs, float)
     std = prediction.std
@@ -214,10 +227,23 @@ def plot_accuracy(rows: Sequence[Mapping], dataset: str, protocol: str = "fracti
     Returns
     -------
     fig : matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        For an unknown protocol, or when no row has this dataset and protocol.
     """
     import matplotlib.pyplot as plt
 
+    if protocol not in ("fraction", "window"):
+        raise ValueError(f"protocol must be 'fraction' or 'window', got {protocol!r}")
     sel = [r for r in rows if r["dataset"] == dataset and r["protocol"] == protocol]
+    if not sel:
+        found = sorted({(str(r["dataset"]), str(r["protocol"])) for r in rows})
+        raise ValueError(
+            f"no row has dataset {dataset!r} and protocol {protocol!r}; the rows have "
+            f"(dataset, protocol) {found}"
+        )
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
     keys = (("recognition_pct", "recognition (%)"), ("duration_err_pct", "duration error (%)"),
             ("rmse_mm", "remainder RMSE (mm)"))  # fmt: skip

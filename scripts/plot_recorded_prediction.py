@@ -86,12 +86,15 @@ def main(argv=None):
         keep = set(args.methods.split(","))
         try:
             rows = [
-                r for f in args.accuracy for r in json.loads(f.read_text()) if r["method"] in keep
+                r
+                for f in args.accuracy
+                for r in json.loads(f.read_text())
+                if r["method"] in keep and r["protocol"] == "fraction"
             ]
         except (OSError, ValueError, TypeError, KeyError) as exc:
             ap.error(f"--accuracy expects JSON files of seed_eval.py rows: {exc}")
         if not rows:
-            ap.error(f"no rows of the methods {sorted(keep)} in {args.accuracy}")
+            ap.error(f"no fraction-protocol rows of the methods {sorted(keep)} in {args.accuracy}")
     try:
         fig = prediction_figure(args.data, task, int(index or 0), args.observed)
     except ValueError as exc:

@@ -156,7 +156,8 @@ def test_a_missing_config_file_is_a_clear_error(tmp_path):
 
 
 def test_plot_recorded_prediction_bad_input_is_an_argument_error(tmp_path, capsys):
-    """``--test top:abc`` raised int()'s bare ValueError, after creating the output folder."""
+    """``--test top:abc`` raised int()'s bare ValueError, after creating the output folder; an
+    ``--accuracy`` file without fraction-protocol rows is refused before the first figure."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
@@ -165,9 +166,14 @@ def test_plot_recorded_prediction_bad_input_is_an_argument_error(tmp_path, capsy
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     out = tmp_path / "figures"
+    window_only = tmp_path / "window.json"  # the accuracy figure draws the fraction protocol
+    row = {"dataset": "heights", "method": "bayes", "protocol": "window", "observed": 0.5,
+           "recognition_pct": 70.0, "rmse_mm": 30.0, "duration_err_pct": 20.0}  # fmt: skip
+    window_only.write_text(json.dumps([row]))
     for argv, match in [
         (["--test", "top:abc"], "--test expects TASK:INDEX"),
         (["--accuracy", str(tmp_path / "none.json")], "none.json"),
+        (["--accuracy", str(window_only)], "no fraction-protocol rows of the methods"),
         (["--data", str(tmp_path / "none")], "missing path"),
     ]:
         with pytest.raises(SystemExit) as exc:

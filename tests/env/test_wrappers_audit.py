@@ -59,3 +59,23 @@ def test_default_history_is_docs_rl_md_window_8_stride_5_with_the_envs_velocity_
     np.testing.assert_array_equal(high[window_vel], np.tile(vel_high, k))
     np.testing.assert_array_equal(low[window_vel], -np.tile(vel_high, k))
     np.testing.assert_array_equal(high[release_vel], vel_high)
+
+
+def test_time_features_are_bounded_like_the_envs_time():
+    """The release time, the time since the release and the onset time are bounded by the
+    env's time bound, as the velocity entries are by its palm velocity bound: not below it (a
+    reachable time would be clipped) and not above it (a looser box than the env's)."""
+    env = ICubCollabEnv(task="heights")
+    t_high = float(env.observation_space.high[env.obs_slices["time"]][0])
+    features = HistoryFeatures(window=2, stride=1)
+    low, high = features.bounds()
+    k = 6 * features.window  # feature table: then released, 3 + 3 at the release, 3 times
+    times = slice(k + 7, k + 10)
+    np.testing.assert_array_equal(high[times], [t_high] * 3)
+    np.testing.assert_array_equal(low[times], [0.0] * 3)
+    obs, _ = env.reset(seed=0, options={"full_demo": True})
+    features.reset(obs)
+    last = obs.copy()
+    last[env.obs_slices["time"]] = t_high  # the latest time the env can report
+    out = features.update(last)
+    assert out[k + 7] == t_high and out[k + 9] == t_high  # guided: both track the current time

@@ -1,0 +1,66 @@
+"""The README and docs/ name files that exist: every repository path written in backticks or
+linked, with ``{a,b}`` alternatives and ``*`` patterns expanded, matches at least one file."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+import icub_collab_env
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+#: Where repository paths start; ``results/`` is the scripts' git-ignored output folder and
+#: ``../shared`` lies outside the repository.
+PREFIXES = ("docs/", "scripts/", "tests/", "assets/", "predictor/", "icub_collab_env/", ".ci/")
+ENV_IDS = {env_id for env_id, _, _ in icub_collab_env.ALL_ENV_IDS}
+
+
+def expand(path: str) -> list[str]:
+    """``a/{b,c}.json`` -> ``a/b.json``, ``a/c.json`` (nested braces too)."""
+    m = re.search(r"\{([^{}]*)\}", path)
+    if m is None:
+        return [path]
+    return [
+        p
+        for alt in m.group(1).split(",")
+        for p in expand(path[: m.start()] + alt + path[m.end() :])
+    ]
+
+
+def referenced_paths(page: Path) -> list[tuple[int, str]]:
+    """(line number, path) of every repository path a page names."""
+    out = []
+    for i, line in enumerate(page.read_text().splitlines(), start=1):
+        names = re.findall(r"`([^`\s]+)`", line) + re.findall(r"\]\(([^)#\s]+)\)", line)
+        for name in names:
+            name = name.rstrip(".,:;)").split("::")[0]  # pytest node ids name their file
+            if name.startswith("../") and not name.startswith("../shared"):
+                name = str((page.parent / name).resolve().relative_to(ROOT))
+            if not name.startswith(PREFIXES) or name in ENV_IDS or "<" in name:
+                continue  # not a path, an env id, or a placeholder such as seed<S>
+            out.extend((i, p) for p in expand(name))
+    return out
+
+
+def exists(path: str, page: Path) -> bool:
+    return any(any(base.glob(path)) or (base / path).exists() for base in (ROOT, page.parent))
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_every_path_a_page_names_exists(page):
+    missing = [f"{page.name}:{i}: {p}" for i, p in referenced_paths(page) if not exists(p, page)]
+    assert not missing, "\n".join(missing)
+
+
+def test_the_check_sees_the_paths_and_catches_a_missing_one(tmp_path):
+    """Negative control: the pages do name many paths, and a made-up one is reported."""
+    assert sum(len(referenced_paths(p)) for p in PAGES) > 100
+    page = tmp_path / "page.md"
+    page.write_text("See `docs/results/predictor/{bench_quiet_2026-12-13,no_such_run}.json`.\n")
+    found = referenced_paths(page)
+    assert [p for _, p in found] == [
+        "docs/results/predictor/bench_quiet_2026-12-13.json",
+        "docs/results/predictor/no_such_run.json",
+    ]
+    assert [exists(p, page) for _, p in found] == [True, False]

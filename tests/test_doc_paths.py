@@ -1,5 +1,7 @@
-"""The README and docs/ name files that exist: every repository path written in backticks or
-linked, with ``{a,b}`` alternatives and ``*`` patterns expanded, matches at least one file."""
+"""The README and docs/ name files and options that exist: every repository path written in
+backticks or linked, with ``{a,b}`` alternatives and ``*`` patterns expanded, matches at least
+one file, and every ``--option`` written after a ``scripts/NAME.py`` command (there and in the
+committed reproduction scripts under docs/results/) is one that script defines."""
 
 import re
 from pathlib import Path
@@ -64,3 +66,45 @@ def test_the_check_sees_the_paths_and_catches_a_missing_one(tmp_path):
         "docs/results/predictor/no_such_run.json",
     ]
     assert [exists(p, page) for _, p in found] == [True, False]
+
+
+#: The committed shell scripts that regenerate results call the scripts too.
+COMMAND_PAGES = [*PAGES, *sorted((ROOT / "docs" / "results").rglob("*.sh"))]
+
+
+def script_options(page: Path) -> list[tuple[int, str, str]]:
+    """(line, script name, option) of every option a page passes to ``scripts/*.py``; lines are
+    counted once shell continuation lines are joined."""
+    text = re.sub(r"\\\n\s*", " ", page.read_text())  # join shell continuation lines
+    out = []
+    for i, line in enumerate(text.splitlines(), start=1):
+        for m in re.finditer(r"scripts/(\w+)\.py([^`|\n;&]*)", line):
+            for option in re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", m.group(2)):
+                out.append((i, m.group(1), option))
+    return out
+
+
+def defines(script: str, option: str) -> bool:
+    path = ROOT / "scripts" / f"{script}.py"
+    src = path.read_text() if path.exists() else ""
+    return f'"{option}"' in src or f"'{option}'" in src
+
+
+@pytest.mark.parametrize("page", COMMAND_PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_option_a_page_passes_to_a_script_exists(page):
+    unknown = [
+        f"{page.name}:{i}: scripts/{s}.py {o}"
+        for i, s, o in script_options(page)
+        if not defines(s, o)
+    ]
+    assert not unknown, "\n".join(unknown)
+
+
+def test_the_option_check_sees_the_commands_and_catches_a_made_up_option(tmp_path):
+    """Negative control: hundreds of options are checked, and an unknown one is reported."""
+    assert sum(len(script_options(p)) for p in COMMAND_PAGES) > 300
+    page = tmp_path / "run.sh"
+    page.write_text("python scripts/evaluate.py --env heights \\\n    --no-such-option 3\n")
+    found = script_options(page)
+    assert found == [(1, "evaluate", "--env"), (1, "evaluate", "--no-such-option")]
+    assert [defines(s, o) for _, s, o in found] == [True, False]

@@ -108,3 +108,40 @@ def test_the_option_check_sees_the_commands_and_catches_a_made_up_option(tmp_pat
     found = script_options(page)
     assert found == [(1, "evaluate", "--env"), (1, "evaluate", "--no-such-option")]
     assert [defines(s, o) for _, s, o in found] == [True, False]
+
+
+def slug(heading: str, seen: dict[str, int]) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens, ``-1``,
+    ``-2``, ... for repeats."""
+    s = re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+    k = seen.get(s, 0)
+    seen[s] = k + 1
+    return f"{s}-{k}" if k else s
+
+
+def headings(text: str) -> list[tuple[int, str]]:
+    """(level, text) of the page's headings outside code blocks."""
+    out, fence = [], False
+    for line in text.splitlines():
+        if line.startswith("```"):
+            fence = not fence
+        elif not fence and (m := re.match(r"^(#{1,6}) (.+)$", line)):
+            out.append((len(m.group(1)), m.group(2)))
+    return out
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_in_page_links_reach_a_heading_and_the_contents_list_every_section(page):
+    """Every ``(#anchor)`` link names a heading of its page; a page's "Contents" list names
+    each of its level-2 and level-3 sections, in order."""
+    text = page.read_text()
+    seen: dict[str, int] = {}
+    anchored = [(level, slug(h, seen)) for level, h in headings(text)]
+    anchors = {a for _, a in anchored}
+    broken = [a for a in re.findall(r"\]\(#([^)\s]+)\)", text) if a not in anchors]
+    assert not broken, f"{page.name}: links to no heading: {broken}"
+    if "\n## Contents\n" in text:
+        block = text.split("\n## Contents\n", 1)[1].split("\n## ", 1)[0]
+        listed = re.findall(r"\]\(#([^)\s]+)\)", block)
+        sections = [a for level, a in anchored if level in (2, 3) and a != "contents"]
+        assert listed == sections, f"{page.name}: the Contents list is not the page's sections"

@@ -44,8 +44,7 @@ def steps_per_second(env_id: str, n_steps: int, seed: int, desc: str) -> float:
 
 
 def build_times() -> tuple[float, float]:
-    """Model load time (s) with a warm cache, and a cold build in a fresh cache directory."""
-    _, warm = icub_model.timed_load()
+    """Model load times (s), warm and cold, in a fresh cache directory (the cold build first)."""
     tmp = tempfile.mkdtemp(prefix="icub_cache_")
     old = os.environ.get("ICUB_COLLAB_CACHE")
     os.environ["ICUB_COLLAB_CACHE"] = tmp

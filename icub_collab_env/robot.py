@@ -149,7 +149,9 @@ class ICubArm:
             raise ValueError(f"unknown arm joint {name!r}; expected one of {ARM_JOINTS}")
         return self._jid[name]
 
-    def set_joint_state(self, qpos: NDArray[np.float64], qvel: NDArray[np.float64] | None = None):
+    def set_joint_state(
+        self, qpos: NDArray[np.float64], qvel: NDArray[np.float64] | None = None
+    ) -> None:
         """Set the arm state and recompute kinematics.
 
         Parameters

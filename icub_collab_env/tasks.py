@@ -18,7 +18,9 @@ from icub_collab_env.human import TargetHuman
 from icub_collab_env.robot import FIXED_QUAT
 
 
-def _rotated(quat: NDArray[np.float64], axis: tuple[float, float, float], deg: float):
+def _rotated(
+    quat: NDArray[np.float64], axis: tuple[float, float, float], deg: float
+) -> NDArray[np.float64]:
     """``quat`` turned by ``deg`` degrees about a palm-frame (local) axis."""
     rot = np.empty(4)
     mujoco.mju_axisAngle2Quat(rot, np.asarray(axis, dtype=float), np.deg2rad(deg))

@@ -81,7 +81,7 @@ def mixture_moments(
     return mean, cov
 
 
-def _raise_not_pd(err, flag):
+def _raise_not_pd(err: str, flag: int) -> None:
     raise np.linalg.LinAlgError("Matrix is not positive definite")
 
 

@@ -20,6 +20,7 @@ References
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -171,7 +172,7 @@ class PooledModel:
             self.tasks_, post, logp, recs[int(np.argmax(self.pool_weights_))].durations
         )
 
-    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Recognition:
+    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs: Any) -> Recognition:
         """Pooled task posterior (see the module docstring).
 
         Parameters
@@ -190,7 +191,7 @@ class PooledModel:
         return self._pool([m.recognise(t, y, **kwargs) for m in self.models_])
 
     def predict(
-        self, t: ArrayLike, y: ArrayLike, task: str | None = None, n_points: int = 50, **kwargs
+        self, t: ArrayLike, y: ArrayLike, task: str | None = None, n_points: int = 50, **kwargs: Any
     ) -> Prediction:
         """Pooled recognition and the members' predictions for the chosen task, mixed.
 
@@ -235,7 +236,7 @@ class PooledModel:
         return Prediction(task, times, mean, cov, end, onset, gm, gc, rec)
 
     def predict_mixture(
-        self, t: ArrayLike, y: ArrayLike, n_points: int = 50, **kwargs
+        self, t: ArrayLike, y: ArrayLike, n_points: int = 50, **kwargs: Any
     ) -> Prediction:
         """Mixture over tasks of the pooled predictions, weighted by the pooled posterior.
 

@@ -11,6 +11,7 @@ observing the start of a movement (Fig. 6-7, 10) and accuracy against the observ
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,6 +19,10 @@ from numpy.typing import ArrayLike
 from .basis import RBFBasis
 from .promp import ProMP
 from .recognition import Prediction
+
+if TYPE_CHECKING:  # matplotlib is imported when a plot is drawn
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = [
     "plot_accuracy",
@@ -30,7 +35,7 @@ __all__ = [
 _DIM_NAMES = ("x", "y", "z")
 
 
-def _axes(n: int, axes=None, sharex: bool = True):
+def _axes(n: int, axes: Any = None, sharex: bool = True) -> tuple[Figure, Any]:
     import matplotlib.pyplot as plt
 
     if axes is not None:
@@ -55,7 +60,7 @@ def _name(d: int, names: Sequence[str] | None) -> str:
     return _DIM_NAMES[d] if d < 3 else f"dim {d}"
 
 
-def plot_basis(basis: RBFBasis, ax=None, n_points: int = 200):
+def plot_basis(basis: RBFBasis, ax: Axes | None = None, n_points: int = 200) -> Figure:
     """Plot the normalised basis functions over the phase.
 
     Parameters
@@ -84,8 +89,8 @@ def plot_demonstrations(
     times: Mapping[str, Sequence[ArrayLike]] | None = None,
     dims: Sequence[int] = (0, 1, 2),
     dim_names: Sequence[str] | None = None,
-    axes=None,
-):
+    axes: Sequence[Axes] | None = None,
+) -> Figure:
     """Plot the demonstrations of any number of tasks against time, one panel per dimension.
 
     Parameters
@@ -127,8 +132,8 @@ def plot_prior(
     dims: Sequence[int] = (0, 1, 2),
     dim_names: Sequence[str] | None = None,
     n_points: int = 100,
-    axes=None,
-):
+    axes: Sequence[Axes] | None = None,
+) -> Figure:
     """Plot each task's prior mean with a +-2 sigma band over the phase.
 
     Parameters
@@ -169,8 +174,8 @@ def plot_prediction(
     y_true: ArrayLike | None = None,
     dims: Sequence[int] = (0, 1, 2),
     dim_names: Sequence[str] | None = None,
-    axes=None,
-):
+    axes: Sequence[Axes] | None = None,
+) -> Figure:
     """Plot observations, the predicted continuation with +-2 sigma and the ground truth.
 
     Parameters
@@ -212,7 +217,7 @@ def plot_prediction(
     return fig
 
 
-def plot_accuracy(rows: Sequence[Mapping], dataset: str, protocol: str = "fraction"):
+def plot_accuracy(rows: Sequence[Mapping], dataset: str, protocol: str = "fraction") -> Figure:
     """Recognition rate, duration error and trajectory error against the observed part.
 
     Parameters

@@ -654,7 +654,9 @@ class IntentionModel:
         self.end_dwell_ratio_[name] = float(np.median(promp.end_dwells_ / promp.durations_))
 
     @staticmethod
-    def _shift(y: NDArray[np.float64], cols: list[int], origin: NDArray[np.float64]):
+    def _shift(
+        y: NDArray[np.float64], cols: list[int], origin: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
         y = y.copy()
         y[:, cols] -= origin
         return y

@@ -12,6 +12,7 @@ the choice.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -357,10 +358,10 @@ class SelectedModel:
             raise NotFittedError("this SelectedModel is not fitted yet; call fit first")
         return self.model_
 
-    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Recognition:
+    def recognise(self, t: ArrayLike, y: ArrayLike, **kwargs: Any) -> Recognition:
         """Delegate to :meth:`IntentionModel.recognise` of the chosen model."""
         return self._check().recognise(t, y, **kwargs)
 
-    def predict(self, t: ArrayLike, y: ArrayLike, **kwargs) -> Prediction:
+    def predict(self, t: ArrayLike, y: ArrayLike, **kwargs: Any) -> Prediction:
         """Delegate to :meth:`IntentionModel.predict` of the chosen model."""
         return self._check().predict(t, y, **kwargs)

@@ -544,7 +544,9 @@ def _promp_from(
     return p, used
 
 
-def _prior_from(pr: NDArray[np.float64], name: str, joint: bool):
+def _prior_from(
+    pr: NDArray[np.float64], name: str, joint: bool
+) -> LogNormalPrior | OnsetDurationPrior:
     """Return the duration prior stored as ``pr`` (2 values, or 6 when ``joint``)."""
     size = 6 if joint else 2
     _require(

@@ -174,17 +174,6 @@ def test_evaluate_script_json_schema(tmp_path):
     assert "| promp |" in markdown_table(rows)
 
 
-@pytest.mark.parametrize("script", ["collect_demos", "fit_promps", "evaluate", "run_pipeline"])
-def test_scripts_help(script):
-    out = subprocess.run(
-        [sys.executable, str(SCRIPTS / f"{script}.py"), "--help"],
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    assert "usage" in out.stdout
-
-
 def test_bad_cli_arguments():
     cmd = [sys.executable, str(SCRIPTS / "evaluate.py"), "--agent", "psychic"]
     res = subprocess.run(cmd, capture_output=True, text=True)

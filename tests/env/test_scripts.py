@@ -1,4 +1,5 @@
-"""Scripts of the env half (issue 3): record format, collect_demos --wrench, bench_env CLI."""
+"""Scripts of the env half (issue 3): record format, collect_demos --wrench, bench_env refusals
+(every script's --help: tests/test_script_help.py)."""
 
 import json
 import subprocess
@@ -59,16 +60,6 @@ def test_collect_demos_person_wrench(tmp_path):
         text=True,
     )
     assert res.returncode == 2 and "invalid choice" in res.stderr
-
-
-def test_bench_env_help():
-    out = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "bench_env.py"), "--help"],
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    assert "--json" in out.stdout
 
 
 def test_bench_env_refuses_no_steps():

@@ -184,8 +184,8 @@ def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, flo
     out = {"movement_s": (len(hand) - 1 - onset) * dt}
     for q in PROGRESS_LEVELS:
         hit = np.nonzero(progress >= q)[0]
-        k = int(hit[0]) if hit.size else len(hand) - 1
-        out[f"progress_{int(round(q * 100))}"] = max(k - onset, 0) / span
+        key = f"progress_{int(round(q * 100))}"
+        out[key] = max(int(hit[0]) - onset, 0) / span if hit.size else 1.0
     return out
 
 

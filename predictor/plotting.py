@@ -107,11 +107,13 @@ def plot_demonstrations(
     -------
     fig : matplotlib.figure.Figure
     """
-    fig, axes = _axes(len(dims), axes)
-    for c, (task, ys) in enumerate(demos.items()):
+    arrays = {task: [np.asarray(y, dtype=float) for y in ys] for task, ys in demos.items()}
+    for task, ys in arrays.items():  # before a figure is made
         for i, y in enumerate(ys):
-            y = np.asarray(y, dtype=float)
             _check_dims(dims, y.shape[1] if y.ndim == 2 else 0, f"demonstration {task!r}[{i}]")
+    fig, axes = _axes(len(dims), axes)
+    for c, (task, ys) in enumerate(arrays.items()):
+        for i, y in enumerate(ys):
             t = (
                 np.asarray(times[task][i], dtype=float)
                 if times is not None

@@ -1,5 +1,7 @@
-"""What the plots draw, read back from the axes: the data, the ±2σ bands, the labels (issue 4,
-item 11), and the refusal of dimensions, axes and rows that do not fit."""
+"""What the plots draw, read back from the axes: the data, the ±2σ bands, the labels, legends and
+titles that tell what is drawn, the defaults (x, y, z panels, 0.01 s steps), array-like inputs
+(issue 4, item 11), and the refusal of dimensions, axes and rows that do not fit. The second
+half came from a mutation audit of ``predictor.plotting``."""
 
 import matplotlib
 
@@ -11,6 +13,7 @@ import pytest
 from synthetic_reaches import GOALS, dataset, reach
 
 from predictor import plotting
+from predictor.basis import RBFBasis
 from predictor.recognition import IntentionModel
 
 
@@ -166,3 +169,142 @@ def test_dimensions_and_axes_that_do_not_fit_are_refused(fitted):
         plotting.plot_prior(model.promps_, axes=two)
     fig = plotting.plot_prior(model.promps_, dims=(0, 1), axes=two)
     assert fig is two[0].figure and all(ax.has_data() for ax in two)
+
+
+def _legend(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_basis_is_drawn_over_the_phase_into_the_given_axes():
+    """``plot_basis`` draws each normalised basis function over the phase z in [0, 1], into the
+    given Axes (whose figure it returns), with the phase and phi_i(z) labels and the number of
+    basis functions in the title."""
+    basis = RBFBasis(n_basis=5)
+    fig0, ax = plt.subplots()
+    fig = plotting.plot_basis(basis, ax=ax, n_points=11)
+    assert fig is fig0 and fig.axes == [ax]
+    z = np.linspace(0.0, 1.0, 11)
+    lines = ax.get_lines()
+    assert len(lines) == 5
+    for i, ln in enumerate(lines):
+        np.testing.assert_allclose(ln.get_xdata(), z)
+        np.testing.assert_allclose(ln.get_ydata(), basis(z)[:, i])
+    assert ax.get_xlabel() == "phase z" and ax.get_ylabel() == "phi_i(z)"
+    assert "5 normalised" in ax.get_title()
+    # a new figure has a single panel
+    assert len(plotting.plot_basis(basis).axes) == 1
+
+
+def test_demonstrations_default_to_x_y_z_at_100_hz_and_name_every_dimension(fitted):
+    """The demonstrations are array-like (lists are accepted); by default the x, y and z panels
+    are drawn; a demonstration is drawn against its own ``times`` from its first stamp or,
+    without ``times``, against its sample index times 0.01 s; the time axis is labelled in
+    seconds, and a dimension beyond z without a name is "dim <d>"."""
+    demos, _, _, _, _ = fitted
+    y = np.asarray(demos["a"][0])
+    fig = plotting.plot_demonstrations({"a": [y.tolist()]})
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x", "y", "z"]
+    for d, ax in enumerate(fig.axes):
+        (ln,) = ax.get_lines()
+        np.testing.assert_allclose(ln.get_xdata(), np.arange(len(y)) * 0.01)
+        np.testing.assert_allclose(ln.get_ydata(), y[:, d])
+    assert fig.axes[-1].get_xlabel() == "time (s)"
+    at_50_hz = plotting.plot_demonstrations({"a": [y]}, {"a": [1.0 + 0.02 * np.arange(len(y))]})
+    np.testing.assert_allclose(
+        at_50_hz.axes[0].get_lines()[0].get_xdata(), 0.02 * np.arange(len(y))
+    )
+    four = {"a": [np.column_stack([y, y[:, 0]])]}
+    fig = plotting.plot_demonstrations(four, dims=(0, 3))
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x", "dim 3"]
+
+
+def test_prior_legend_names_each_task(fitted):
+    """Each task's prior mean is named in the legend of the first panel."""
+    _, _, model, _, _ = fitted
+    fig = plotting.plot_prior(model.promps_)
+    assert _legend(fig.axes[0]) == list(model.promps_)
+
+
+def test_prediction_without_truth_from_lists_with_its_labels(fitted):
+    """The ground truth is optional and the observations are array-like (lists are accepted):
+    without truth the panel holds the observations, the prediction and its end only. Each panel
+    names its dimension (by default x, y and z are drawn), the legend tells the curves apart,
+    the time axis is in seconds."""
+    _, _, model, t, y = fitted
+    pred = model.predict(t[:40], y[:40])
+    fig = plotting.plot_prediction(pred, t[:40].tolist(), y[:40].tolist(), dims=(1,))
+    (ax,) = fig.axes
+    observed, mean, end = ax.get_lines()
+    np.testing.assert_allclose(observed.get_xdata(), t[:40])
+    np.testing.assert_allclose(observed.get_ydata(), y[:40, 1])
+    np.testing.assert_allclose(mean.get_ydata(), pred.mean[:, 1])
+    np.testing.assert_allclose(end.get_xdata(), [pred.end_time, pred.end_time])
+    assert ax.get_ylabel() == "y" and ax.get_xlabel() == "time (s)"
+    assert _legend(ax) == ["observed", f"prediction ({pred.task})"]
+    fig = plotting.plot_prediction(pred, t[:40], y[:40], t, y)  # by default x, y and z
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x", "y", "z"]
+    for d, ax in enumerate(fig.axes):
+        np.testing.assert_allclose(ax.get_lines()[2].get_ydata(), pred.mean[:, d])
+    assert fig.axes[-1].get_xlabel() == "time (s)"  # under the bottom panel
+    assert _legend(fig.axes[0]) == ["truth", "observed", f"prediction ({pred.task})"]
+
+
+def test_accuracy_panels_are_labelled_with_a_legend_and_the_dataset_in_the_title():
+    """The three panels are labelled recognition, duration error and RMSE; the methods are in
+    the legend; the title names the dataset and the protocol."""
+    rows = [
+        {"dataset": "FLT", "method": m, "protocol": "window", "observed": o,
+         "recognition_pct": 50.0, "rmse_mm": 30.0, "duration_err_pct": 20.0}
+        for m in ("bayes", "2017") for o in (0.2, 0.4)
+    ]  # fmt: skip
+    fig = plotting.plot_accuracy(rows, "FLT", "window")
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ["recognition (%)", "duration error (%)", "remainder RMSE (mm)"]
+    assert _legend(fig.axes[0]) == ["2017", "bayes"]
+    assert fig.get_suptitle() == "FLT: leave-one-out, window protocol"
+
+
+def _shown(artist):
+    """Whether a line or a band can be seen: visible, not fully transparent, and a line has a
+    positive width (or markers of a positive size)."""
+    alpha = artist.get_alpha()
+    if not artist.get_visible() or (alpha is not None and alpha <= 0):
+        return False
+    if isinstance(artist, matplotlib.lines.Line2D):
+        line = artist.get_linewidth() > 0 and artist.get_linestyle() not in ("None", "")
+        dots = artist.get_marker() not in ("None", "", None) and artist.get_markersize() > 0
+        return line or dots
+    return all(rgba[3] > 0 for rgba in artist.get_facecolor())
+
+
+def test_every_curve_and_band_is_drawn_visibly(fitted):
+    """The demonstrations, the means with their ±2σ bands, the observations, the truth and the
+    predicted end are drawn so that they can be seen (no zero width or transparency)."""
+    demos, times, model, t, y = fitted
+    pred = model.predict(t[:40], y[:40])
+    figs = [
+        plotting.plot_demonstrations(demos, times),
+        plotting.plot_prior(model.promps_),
+        plotting.plot_prediction(pred, t[:40], y[:40], t, y),
+    ]
+    for fig in figs:
+        for ax in fig.axes:
+            assert ax.get_lines() and all(_shown(ln) for ln in ax.get_lines())
+            assert all(_shown(band) for band in ax.collections)
+    assert all(len(ax.collections) == 1 for ax in figs[2].axes)
+
+
+def test_a_refused_plot_leaves_no_figure_open(fitted):
+    """The refusals come before a figure is made, so none is left open in pyplot."""
+    demos, times, model, t, y = fitted
+    pred = model.predict(t[:40], y[:40])
+    before = plt.get_fignums()
+    for call in (
+        lambda: plotting.plot_demonstrations(demos, times, dims=(5,)),
+        lambda: plotting.plot_prior(model.promps_, dims=(3,)),
+        lambda: plotting.plot_prediction(pred, t[:40], y[:40], dims=(3,)),
+        lambda: plotting.plot_accuracy([], "heights"),
+    ):
+        with pytest.raises(ValueError):
+            call()
+        assert plt.get_fignums() == before

@@ -94,7 +94,11 @@ def dwell_end(hand: NDArray[np.float64]) -> int | None:
     ValueError
         If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
-    hand = _hand_positions(hand)
+    return _dwell_end(_hand_positions(hand))
+
+
+def _dwell_end(hand: NDArray[np.float64]) -> int | None:
+    """:func:`dwell_end` of positions already checked by :func:`_hand_positions`."""
     dist = np.linalg.norm(hand - hand[0], axis=1)
     moved = np.nonzero(dist > DWELL_THRESHOLD)[0]
     return int(moved[0]) if moved.size else None
@@ -123,10 +127,14 @@ def trajectory_stats(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, f
     ValueError
         If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
-    hand = _hand_positions(hand)
+    return _trajectory_stats(_hand_positions(hand), dt)
+
+
+def _trajectory_stats(hand: NDArray[np.float64], dt: float) -> dict[str, float]:
+    """:func:`trajectory_stats` of positions already checked by :func:`_hand_positions`."""
     steps = np.linalg.norm(np.diff(hand, axis=0), axis=1)
     path = float(steps.sum())
-    onset = dwell_end(hand)
+    onset = _dwell_end(hand)
     dwell = float((len(hand) if onset is None else onset) * dt)
     chord = float(np.linalg.norm(hand[-1] - hand[0]))
     return {
@@ -177,7 +185,7 @@ def progress_times(hand: NDArray[np.float64], dt: float = 0.01) -> dict[str, flo
         If ``hand`` is not a finite array of shape (n_samples >= 1, 3).
     """
     hand = _hand_positions(hand)
-    onset = dwell_end(hand)
+    onset = _dwell_end(hand)
     onset = len(hand) - 1 if onset is None else onset
     span = max(len(hand) - 1 - onset, 1)
     _, _, progress = _chord_progress(hand)
@@ -244,7 +252,7 @@ def summarise(trajectories: Iterable[NDArray[np.float64]], dt: float = 0.01) -> 
     trajs = [_hand_positions(t) for t in trajectories]
     if not trajs:
         raise ValueError("expected at least one trajectory to summarise, got none")
-    stats = [trajectory_stats(t, dt) for t in trajs]
+    stats = [_trajectory_stats(t, dt) for t in trajs]
     ends = np.array([t[-1] for t in trajs])
     out: dict[str, float] = {"n": float(len(trajs))}
     for key in ("duration_s", "path_length_m", "dwell_s", "straightness"):

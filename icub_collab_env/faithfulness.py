@@ -152,7 +152,7 @@ def simulate_demos(
         rows: dict[str, list] = {k: [] for k in ("time", "hand", "quat", "wrench", "qpos")}
         rows["qvel"], rows["human_wrench"] = [], []
 
-        def record(u=u, rows=rows):
+        def record(u: ICubCollabEnv = u, rows: dict[str, list] = rows) -> None:
             rows["time"].append(float(u.data.time))
             rows["hand"].append(u.arm.palm_pos)
             rows["quat"].append(u.arm.palm_quat)

@@ -572,19 +572,19 @@ def solve_ik(
     model, data = arm.model, arm.data
     target = np.asarray(target, dtype=float)
 
-    def fk(q):
+    def fk(q: NDArray[np.float64]) -> None:
         data.qpos[arm.qadr] = q
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
 
-    def resid(q):
+    def resid(q: NDArray[np.float64]) -> NDArray[np.float64]:
         fk(q)
         r = data.site_xpos[arm.palm_id] - target
         if quat is None:
             return r
         return np.concatenate([r, orientation_weight * -quat_error(quat, arm.palm_quat)])
 
-    def jac(q):
+    def jac(q: NDArray[np.float64]) -> NDArray[np.float64]:
         fk(q)
         jacp, jacr = arm.jacobian()
         return jacp if quat is None else np.vstack([jacp, orientation_weight * jacr])

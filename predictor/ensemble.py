@@ -123,7 +123,12 @@ class PooledModel:
             self.cv_score_ = cv_score
         return self
 
-    def _cv_weights(self, demos, times, dt) -> tuple[np.ndarray, float]:
+    def _cv_weights(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]] | None,
+        dt: float | None,
+    ) -> tuple[np.ndarray, float]:
         from itertools import product
 
         from .promp import check_trajectories

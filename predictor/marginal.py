@@ -172,8 +172,18 @@ def stacked_log_marginal(
 
 
 def _pair_log_marginal(
-    prec, logdet_sigma, mu, gram, cross, sumsq, noise, n_samples, bound, task_of, cand_of
-):
+    prec: NDArray[np.float64],
+    logdet_sigma: NDArray[np.float64],
+    mu: NDArray[np.float64],
+    gram: NDArray[np.float64],
+    cross: NDArray[np.float64],
+    sumsq: NDArray[np.float64],
+    noise: NDArray[np.float64],
+    n_samples: int,
+    bound: NDArray[np.float64],
+    task_of: NDArray[np.intp],
+    cand_of: NDArray[np.intp],
+) -> NDArray[np.float64]:
     """:func:`stacked_log_marginal` for (task, candidate) pairs sorted by task, (n_pairs,)."""
     n_tasks, m = mu.shape[0], gram.shape[-1]
     d = noise.shape[1]

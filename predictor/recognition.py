@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._linalg import mixture_moments, posterior_from_stats, workspace
+from .basis import RBFBasis
 from .duration import (
     DurationEstimate,
     LogNormalPrior,
@@ -237,7 +238,7 @@ class BlockStats:
 
 
 @lru_cache(maxsize=32)
-def _phase0(basis) -> NDArray[np.float64]:
+def _phase0(basis: RBFBasis) -> NDArray[np.float64]:
     """Evaluate the basis at phase 0, where every sample before the onset sits (read-only)."""
     phi0 = basis(np.zeros(1))[0]
     phi0.flags.writeable = False
@@ -524,7 +525,12 @@ class IntentionModel:
                 # a truthy string such as "no" would silently turn the option on
                 raise ValueError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
 
-    def _fit(self, demos, times, dt) -> IntentionModel:
+    def _fit(
+        self,
+        demos: Mapping[str, Sequence[ArrayLike]],
+        times: Mapping[str, Sequence[ArrayLike]] | None,
+        dt: float | None,
+    ) -> IntentionModel:
         self.__dict__.pop("_known_duration", None)  # a refitted told copy is a model again
         self.tasks_ = tuple(demos)
         self.components_: tuple[str, ...] = ()
@@ -871,7 +877,13 @@ class IntentionModel:
         )
 
     @staticmethod
-    def _grid_stats_on(tt, yy, on, grid, basis):
+    def _grid_stats_on(
+        tt: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        on: float,
+        grid: NDArray[np.float64],
+        basis: RBFBasis,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """White-noise ``phi^T phi`` (J, M, M) and ``phi^T y`` (J, M, d) for the durations."""
         # samples up to the onset all sit at phase 0: aggregate them into one rank-one term
         pre = int(np.searchsorted(tt, on, side="right"))
@@ -999,7 +1011,14 @@ class IntentionModel:
             self._eval_pairs(st, obs_dims, dims, *np.nonzero(todo))
         return lls[k]
 
-    def _eval_pairs(self, st, obs_dims, dims, task_of, cand_of) -> None:
+    def _eval_pairs(
+        self,
+        st: BlockStats,
+        obs_dims: list[int],
+        dims: tuple[int, ...],
+        task_of: NDArray[np.intp],
+        cand_of: NDArray[np.intp],
+    ) -> None:
         """Evaluate and cache the log-likelihoods of (task, candidate) pairs sorted by task."""
         lls, done = st.__dict__["_ll_cache"][dims]
         cols = [obs_dims.index(d) for d in dims]
@@ -1007,12 +1026,12 @@ class IntentionModel:
         used[cand_of] = True
         uc = np.flatnonzero(used)
         inv = (np.cumsum(used) - 1)[cand_of]  # position of each pair's candidate in uc
-        lazy = st.__dict__.get("_lazy")
-        if lazy is not None and not st.computed[uc].all():
+        lazy, computed = st.__dict__.get("_lazy"), st.computed  # a lazy block has both
+        if lazy is not None and computed is not None and not computed[uc].all():
             tt, yy, on, basis, _ = lazy
-            miss = uc[~st.computed[uc]]
+            miss = uc[~computed[uc]]
             st.gram[miss], st.cross[miss] = self._grid_stats_on(tt, yy, on, self.grid_[miss], basis)
-            st.computed[miss] = True
+            computed[miss] = True
         mus, precs, logdets, noise, bounds = self._stacked_prior(dims)
         ll = _pair_log_marginal(
             precs, logdets, mus, st.gram[uc], st.cross[uc][:, :, cols], st.sumsq[cols],
@@ -1021,7 +1040,13 @@ class IntentionModel:
         lls[task_of, cand_of] = ll + st.log_jacobian * len(dims) / st.sumsq.size
         done[task_of, cand_of] = True
 
-    def _adaptive_loglik(self, st, obs_dims, dims, candidates) -> NDArray[np.float64]:
+    def _adaptive_loglik(
+        self,
+        st: BlockStats,
+        obs_dims: list[int],
+        dims: tuple[int, ...],
+        candidates: NDArray[np.bool_],
+    ) -> NDArray[np.float64]:
         """Coarse-to-fine log-likelihoods (K, J) over ``candidates`` (see ``grid_search``)."""
         lls, done = st.__dict__["_ll_cache"][dims]
         cand = np.flatnonzero(candidates)
@@ -1225,7 +1250,15 @@ class IntentionModel:
         method = self.duration_method if method is None else method
         return self.arrival_threshold is None and method in ("bayes", "ml", "distance")
 
-    def _recognise_block(self, tt, yy, obs_dims, onset, n_obs, method) -> Recognition:
+    def _recognise_block(
+        self,
+        tt: NDArray[np.float64],
+        yy: NDArray[np.float64],
+        obs_dims: list[int],
+        onset: float | None,
+        n_obs: int,
+        method: str | None,
+    ) -> Recognition:
         offsets = self.onset_offsets
         lazy = self._adaptive(
             check_method(self.duration_method if method is None else method), obs_dims
@@ -1402,7 +1435,16 @@ class IntentionModel:
                 f"predict them from; observe them (observed dims {obs_dims}) or refit"
             )
 
-    def _unshift(self, unit, mean, cov, goal, goal_cov, y, obs_dims):
+    def _unshift(
+        self,
+        unit: str,
+        mean: NDArray[np.float64],
+        cov: NDArray[np.float64],
+        goal: NDArray[np.float64],
+        goal_cov: NDArray[np.float64],
+        y: ArrayLike,
+        obs_dims: list[int],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Add the start point back to the relative dimensions of a prediction.
 
         An observed onset dim gets the movement's first sample; an unobserved one the mean
@@ -1420,8 +1462,8 @@ class IntentionModel:
             if d in obs_dims:
                 mean[:, d] += y0[obs_dims.index(d)]
                 goal[d] += y0[obs_dims.index(d)]
-        un = [d for d in od if d not in obs_dims]
-        if un:
+        un = np.array([d for d in od if d not in obs_dims], dtype=np.intp)
+        if un.size:
             s_mean = self.start_mean_[unit][un]
             s_cov = self.start_cov_[unit][np.ix_(un, un)]
             mean[:, un] += s_mean

@@ -27,9 +27,13 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
+from functools import partial  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from predictor.baseline import Baseline2017  # noqa: E402
@@ -37,15 +41,20 @@ from predictor.online import IntentionPredictor  # noqa: E402
 from predictor.recognition import IntentionModel  # noqa: E402
 
 
-def reach(goal, duration, onset, dt, rng):
+def reach(
+    goal: NDArray[np.float64], duration: float, onset: float, dt: float, rng: np.random.Generator
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     t = np.arange(0.0, onset + duration, dt)
     s = np.clip((t - onset) / duration, 0, 1)
     prof = 10 * s**3 - 15 * s**4 + 6 * s**5
     return t, prof[:, None] * goal[None, :] + 2e-4 * rng.standard_normal((t.size, 3))
 
 
-def make_data(rng, n_tasks, n_demos, dt):
-    demos, times = {}, {}
+def make_data(
+    rng: np.random.Generator, n_tasks: int, n_demos: int, dt: float
+) -> tuple[dict[str, list[NDArray[np.float64]]], dict[str, list[NDArray[np.float64]]]]:
+    demos: dict[str, list[NDArray[np.float64]]] = {}
+    times: dict[str, list[NDArray[np.float64]]] = {}
     for k in range(n_tasks):
         g = rng.normal(0, 0.15, 3)
         demos[f"task{k}"], times[f"task{k}"] = [], []
@@ -57,7 +66,7 @@ def make_data(rng, n_tasks, n_demos, dt):
     return demos, times
 
 
-def median_ms(fn, reps):
+def median_ms(fn: Callable[[], object], reps: int) -> float:
     out = []
     for _ in range(reps):
         t0 = time.perf_counter()
@@ -66,9 +75,9 @@ def median_ms(fn, reps):
     return float(np.median(out))
 
 
-def alternated_medians_ms(fns, reps):
+def alternated_medians_ms(fns: Sequence[Callable[[], object]], reps: int) -> list[float]:
     """Medians of several functions timed in alternation (the machine load drifts)."""
-    out = [[] for _ in fns]
+    out: list[list[float]] = [[] for _ in fns]
     for _ in range(reps):
         for i, fn in enumerate(fns):
             t0 = time.perf_counter()
@@ -77,15 +86,24 @@ def alternated_medians_ms(fns, reps):
     return [float(np.median(o)) for o in out]
 
 
-def with_grid(model, grid_search, fn):
-    def run():
+def with_grid(
+    model: IntentionModel, grid_search: str, fn: Callable[[], object]
+) -> Callable[[], object]:
+    def run() -> object:
         model.grid_search = grid_search
         return fn()
 
     return run
 
 
-def adaptive_difference(model, t_obs, y_obs):
+def recognise_from_state(model: IntentionModel, online: IntentionPredictor) -> object:
+    """Recognition from the online predictor's current sufficient statistics."""
+    return model.recognise_from_stats(online.stats())
+
+
+def adaptive_difference(
+    model: IntentionModel, t_obs: NDArray[np.float64], y_obs: NDArray[np.float64]
+) -> tuple[float, bool]:
     """Largest task posterior difference, adaptive against exhaustive grid, over prefixes."""
     worst, same_map = 0.0, True
     for n in range(10, t_obs.size + 1, 10):
@@ -99,7 +117,7 @@ def adaptive_difference(model, t_obs, y_obs):
     return worst, bool(same_map)
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -128,7 +146,7 @@ def main(argv=None):
     demos, times = make_data(rng, args.tasks, 10, dt)
     t_obs, y_obs = reach(demos["task0"][0][-1], 3.5, 0.3, dt, rng)
     t_obs, y_obs = t_obs[: args.observed], y_obs[: args.observed]
-    results = {
+    results: dict[str, Any] = {
         "tasks": args.tasks,
         "dims": 3,
         "observed_samples": int(t_obs.size),
@@ -147,14 +165,14 @@ def main(argv=None):
         model.predict(t_obs, y_obs)
         full, full_ad = alternated_medians_ms(
             [
-                with_grid(model, g, lambda model=model: model.predict(t_obs, y_obs))
+                with_grid(model, g, partial(model.predict, t_obs, y_obs))
                 for g in ("exhaustive", "adaptive")
             ],
             args.reps,
         )
         rec, rec_ad = alternated_medians_ms(
             [
-                with_grid(model, g, lambda model=model: model.recognise(t_obs, y_obs))
+                with_grid(model, g, partial(model.recognise, t_obs, y_obs))
                 for g in ("exhaustive", "adaptive")
             ],
             args.reps,
@@ -171,11 +189,7 @@ def main(argv=None):
             upd.append((time.perf_counter() - t0) * 1000)
         state_ms, state_ad = alternated_medians_ms(
             [
-                with_grid(
-                    model,
-                    g,
-                    lambda online=online, model=model: model.recognise_from_stats(online.stats()),
-                )
+                with_grid(model, g, partial(recognise_from_state, model, online))
                 for g in ("exhaustive", "adaptive")
             ],
             args.reps,

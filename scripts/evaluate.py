@@ -39,6 +39,7 @@ import platform
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -54,6 +55,12 @@ from predictor.evaluation import (
     summarise,
 )
 from predictor.references import REFERENCE_AGENTS
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from predictor.promp import ProMP
+    from predictor.recognition import IntentionModel
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from collect_demos import resolve_env
@@ -190,7 +197,14 @@ def build(
     return env, built
 
 
-def _agents(env, agents, cfg, model, model_path, algo) -> dict:
+def _agents(
+    env: gym.Env,
+    agents: list[str],
+    cfg: dict[str, Any],
+    model: ProMP | IntentionModel | None,
+    model_path: str | None,
+    algo: str | None,
+) -> dict[str, Any]:
     built = {}
     for name in agents:
         promp_like = name in ("promp", "promp_true_duration")

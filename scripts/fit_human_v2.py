@@ -28,17 +28,22 @@ import dataclasses
 import itertools
 import json
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
+from numpy.typing import NDArray
 from tqdm import tqdm
 
 import icub_collab_env  # noqa: F401
 from icub_collab_env.faithfulness import simulate_demos
 from icub_collab_env.records import path_shape, progress_times, trajectory_stats
 from predictor.io import load_dataset
+
+if TYPE_CHECKING:
+    from icub_collab_env.envs.collab_v0 import ICubCollabEnv
 
 #: The recorded person each style stands for: (task, env id, person prefix or None for all).
 PEOPLE = {
@@ -72,13 +77,13 @@ def recorded_targets(data: Path, task: str, person: str | None) -> dict:
     }
 
 
-def _features(hand) -> dict:
+def _features(hand: NDArray[np.float64]) -> dict:
     return {**progress_times(hand), "dwell_s": trajectory_stats(hand)["dwell_s"]}
 
 
-def simulated(env, env_id: str, style: str, n: int, seed: int) -> dict:
+def simulated(env: gym.Env, env_id: str, style: str, n: int, seed: int) -> dict:
     demos = simulate_demos(env_id, n, seed=seed, style=style, env=env)
-    names = env.unwrapped.task_spec.target_names
+    names = cast("ICubCollabEnv", env.unwrapped).task_spec.target_names
     feats = [_features(d["hand"]) for d in demos]
     by_class = [d["target_name"] for d in demos]
     movement = {
@@ -99,14 +104,22 @@ def loss(sim: dict, rec: dict) -> float:
     return float(sum((sim[k] - rec[k]) ** 2 for k in KEYS) + dwell**2)
 
 
-def with_style(env, style: str, **changes) -> None:
+def with_style(env: gym.Env, style: str, **changes: Any) -> None:
     """Replace one style of the env's person (on a copy of the style table)."""
-    human = env.unwrapped.human
+    human = cast("ICubCollabEnv", env.unwrapped).human
     human.styles = dict(human.styles)
     human.styles[style] = dataclasses.replace(human.styles[style], **changes)
 
 
-def fit_style(style: str, data: Path, a_grid, b_grid, n: int, seed: int, progress: bool) -> dict:
+def fit_style(
+    style: str,
+    data: Path,
+    a_grid: Sequence[float],
+    b_grid: Sequence[float],
+    n: int,
+    seed: int,
+    progress: bool,
+) -> dict:
     task, env_id, person = PEOPLE[style]
     rec = recorded_targets(data, task, person)
     env = gym.make(env_id)
@@ -158,7 +171,7 @@ def class_shapes(data: Path) -> dict:
     return out
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -172,7 +185,7 @@ def main(argv=None):
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     warnings.filterwarnings("ignore", category=DeprecationWarning)
-    result = {"args": {k: str(v) for k, v in vars(args).items()}, "styles": {}}
+    result: dict[str, Any] = {"args": {k: str(v) for k, v in vars(args).items()}, "styles": {}}
     for style in args.styles:
         fit = fit_style(style, args.data, args.a, args.b, args.n, args.seed, not args.no_progress)
         result["styles"][style] = fit

@@ -17,12 +17,13 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from predictor.evaluation import load_config
-from predictor.io import load_dataset
+from predictor.io import Recording, load_dataset
 from predictor.recognition import IntentionModel
 from predictor.serialization import save_model
 
@@ -32,7 +33,7 @@ from collect_demos import resolve_env
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "promp.yaml"
 
 
-def features_of(rec, features) -> np.ndarray:
+def features_of(rec: Recording, features: Sequence[str]) -> np.ndarray:
     """Columns of one recording in the order of ``features``."""
     parts = []
     for f in features:
@@ -49,7 +50,7 @@ def features_of(rec, features) -> np.ndarray:
     return np.hstack(parts)
 
 
-def from_npz(data: Path, features) -> tuple[dict, dict]:
+def from_npz(data: Path, features: Sequence[str]) -> tuple[dict, dict]:
     """Demonstrations per target from ``demos.npz`` and ``index.csv`` of ``collect_demos.py``."""
     import csv
 

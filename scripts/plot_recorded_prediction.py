@@ -20,19 +20,21 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 from predictor.io import load_dataset
 from predictor.plotting import plot_accuracy, plot_prediction, plot_prior
 from predictor.recognition import IntentionModel
 
 
-def prediction_figure(data: Path, task: str, index: int, observed: float):
+def prediction_figure(data: Path, task: str, index: int, observed: float) -> Figure:
     """Leave one recorded demonstration out, fit the rest, predict it from its first part."""
     recs = load_dataset(data)
     if task not in recs:
@@ -67,7 +69,7 @@ def prediction_figure(data: Path, task: str, index: int, observed: float):
     return fig
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )

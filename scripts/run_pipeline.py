@@ -30,7 +30,7 @@ import platform
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -52,6 +52,10 @@ from predictor.evaluation import (
     run_episode,
     task_spec,
 )
+
+if TYPE_CHECKING:
+    from predictor.agent import ProMPAgent
+    from predictor.recognition import IntentionModel
 
 #: Offset between the demonstration seeds and the evaluation seeds.
 EVAL_SEED_OFFSET = 10_000
@@ -118,8 +122,15 @@ def plot_vs_release(rows: list[dict], path: Path) -> Path:
     return path
 
 
-def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, release: float = 0.4,
-                         target: int | str = "top") -> tuple[Path, dict]:  # fmt: skip
+def plot_example_episode(
+    env_id: str,
+    agent: ProMPAgent,
+    model: IntentionModel,
+    seed: int,
+    path: Path,
+    release: float = 0.4,
+    target: int | str = "top",
+) -> tuple[Path, dict]:
     """Run one ProMP-agent episode and plot it in the style of the 2017 paper.
 
     Per axis against time: the prior of the executed task (mean and 2 sigma band, time-scaled
@@ -155,12 +166,17 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     env = make_env(env_id)
     res = run_episode(env, agent, seed, {"target": target, "release_fraction": release},
                       agent_name="promp", release=release, record=True)  # fmt: skip
+    t_rel = agent.release_time_
+    if t_rel is None:
+        env.close()
+        raise RuntimeError(
+            f"{env_id} episode {seed} (release {release}) never released the hand: nothing to plot"
+        )
     u: Any = env.unwrapped  # the ICubCollabEnv (its dt and success radius)
     spec = task_spec(env)
     dt = u.dt
     traj = np.array(res.path)
     t = np.arange(len(traj)) * dt
-    t_rel = agent.release_time_
     guided = t <= t_rel + 1e-9
     fig = plt.figure(figsize=(11, 6.4))
     axes = [fig.add_subplot(2, 3, i + 1) for i in range(3)]
@@ -170,6 +186,7 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     pred = agent.prediction_
     task = agent.chosen_task
     if pred is not None:
+        assert task is not None and agent.reference_ is not None  # they come with a prediction
         pm = model.promps_[pred.recognition.component(task)]
         z = np.linspace(0, 1, 100)
         prior = pm.mean_trajectory(z)[:, :3] + (traj[0] if model.relative_to_start else 0.0)
@@ -246,7 +263,9 @@ def plot_example_episode(env_id: str, agent, model, seed: int, path: Path, relea
     }  # fmt: skip
 
 
-def record_video(env_id: str, agent, seed: int, folder: Path, release: float, target) -> Path:
+def record_video(
+    env_id: str, agent: Any, seed: int, folder: Path, release: float, target: int | str
+) -> Path:
     """Film one ProMP-agent episode through ``gymnasium.wrappers.RecordVideo`` (headless EGL).
 
     320 x 240 pixels, every step (100 fps). With software rendering (no GPU) this takes
@@ -385,7 +404,13 @@ def main(argv: list[str] | None = None) -> dict:
             env.close()
             names = task_spec(env).target_names
             p, example = plot_example_episode(
-                env_id, agent, model, eval_seed, out / "example_episode.png", 0.4, names[-1]
+                env_id,
+                agent,
+                cast("IntentionModel", model),  # fit_promps.py writes an IntentionModel
+                eval_seed,
+                out / "example_episode.png",
+                0.4,
+                names[-1],
             )
             figures.append(p)
             if args.video:

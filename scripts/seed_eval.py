@@ -32,17 +32,19 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import NDArray
 from tqdm import tqdm
 
 from predictor.baseline import Baseline2017
 from predictor.ensemble import PooledModel
 from predictor.evaluation import parse_number_list
-from predictor.io import load_dataset, load_record
-from predictor.recognition import IntentionModel
+from predictor.io import Recording, load_dataset, load_record
+from predictor.recognition import IntentionModel, Prediction
 from predictor.selection import SelectedModel, resample_span
 from predictor.tuning import tune_multi_task, tune_single_task
 
@@ -143,7 +145,11 @@ def tune_hyperparameters(folder: Path) -> str:
     )
 
 
-def make_model(method: str):
+Model = Baseline2017 | SelectedModel | IntentionModel | PooledModel
+"""What :func:`make_model` builds: every model answers ``fit`` and ``predict``."""
+
+
+def make_model(method: str) -> Model:
     if method == "2017":
         return Baseline2017(n_basis=5, noise=1e-5)
     if method == "select":
@@ -169,7 +175,9 @@ def make_model(method: str):
     raise ValueError(f"unknown method {method!r}; valid methods are {METHODS}")
 
 
-def score(pred, rec_time, rec_pos, n_obs):
+def score(
+    pred: Prediction, rec_time: NDArray[np.float64], rec_pos: NDArray[np.float64], n_obs: int
+) -> tuple[float, float, float]:
     truth = resample_span(rec_time[n_obs - 1 :], rec_pos[n_obs - 1 :])
     guess = resample_span(pred.times, pred.mean[:, :3])
     err = np.linalg.norm(guess - truth, axis=1)
@@ -180,11 +188,11 @@ def score(pred, rec_time, rec_pos, n_obs):
     return rmse, endpoint, dur_err
 
 
-def protocols(observed, windows):
+def protocols(observed: Sequence[float], windows: Sequence[float]) -> list[tuple[str, float]]:
     return [("fraction", p) for p in observed] + [("window", w) for w in windows]
 
 
-def n_observed(rec, protocol, value):
+def n_observed(rec: Recording, protocol: str, value: float) -> int | None:
     n = len(rec.time)
     if protocol == "fraction":
         k = int(round(value * n))
@@ -195,7 +203,9 @@ def n_observed(rec, protocol, value):
     return max(k, 2)
 
 
-def predict(model, t, y, mixture: bool):
+def predict(
+    model: Model, t: NDArray[np.float64], y: NDArray[np.float64], mixture: bool
+) -> tuple[Prediction, str]:
     """Return the scored prediction and the recognised (MAP) task.
 
     With ``mixture``, the mixture over tasks; otherwise, and for models without
@@ -208,13 +218,24 @@ def predict(model, t, y, mixture: bool):
     return pred, pred.task
 
 
-def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
+def evaluate(
+    name: str,
+    data: Mapping[str, list[Recording]],
+    methods: Sequence[str],
+    observed: Sequence[float],
+    windows: Sequence[float],
+    limit: int | None = None,
+    mixture: bool = False,
+) -> list[dict[str, Any]]:
     tasks = list(data)
     items = [(k, i) for k in tasks for i in range(len(data[k]))]
     if limit and limit < len(items):  # a limit of at least every test evaluates them all
         rng = np.random.default_rng(0)
         items = [items[j] for j in sorted(rng.choice(len(items), limit, replace=False))]
-    acc, skipped, covering = {}, {}, {}
+    Key = tuple[str, str, float]  # (method, protocol, observed)
+    acc: dict[Key, list[tuple[bool, float, float, float, float]]] = {}
+    skipped: dict[Key, int] = {}
+    covering: dict[Key, int] = {}
     chosen = CHOSEN
     for task, i in tqdm(items, desc=f"{name} leave-one-out", unit="test"):
         train = {
@@ -237,19 +258,22 @@ def evaluate(name, data, methods, observed, windows, limit=None, mixture=False):
                 # wrench noise: its per-axis variance over the training samples (the recorded
                 # wrench is close to noise); positions keep the method's noise
                 wr = np.concatenate([y[:, 3:] for v in fit_demos.values() for y in v])
-                pos_noise = np.broadcast_to(model.noise, (3,))
-                model.noise = np.r_[pos_noise, wr.var(axis=0)]
+                wrench_model = cast(IntentionModel, model)
+                pos_noise = np.broadcast_to(np.asarray(wrench_model.noise), (3,))
+                wrench_model.noise = np.r_[pos_noise, wr.var(axis=0)]
                 model.fit(fit_demos, times)
                 obs = np.c_[rec.position, rec.wrench]
             else:
                 model.fit(train, times)
             if method == "pool-cv":
                 chosen.setdefault(name + " pool-cv weight of onset", []).append(
-                    f"{model.pool_weights_[0]:.2f}"
+                    f"{cast(PooledModel, model).pool_weights_[0]:.2f}"
                 )
             if method == "select":
                 chosen.setdefault(name, []).append(
-                    "onset" if model.best_params_["onset_threshold"] is not None else "start"
+                    "onset"
+                    if cast(SelectedModel, model).best_params_["onset_threshold"] is not None
+                    else "start"
                 )
             for proto, value in protocols(observed, windows):
                 n_obs = n_observed(rec, proto, value)
@@ -325,7 +349,7 @@ def _overlapping(folder: Path, folders: list[Path]) -> list[Path]:
     return out
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> None:
     global INNER_FOLDS, HYPER_SOURCE, TAU_GRID
     _restore_fixed_choices()
     ap = argparse.ArgumentParser(

@@ -102,3 +102,28 @@ def test_each_step_is_timed_from_its_own_start(tmp_path, stand_ins, monkeypatch)
          "--out", str(tmp_path / "p"), "--no-progress", "--no-figures"]
     )  # fmt: skip
     assert meta["timings_s"] == {"collect_s": 1.0, "fit_s": 1.0, "evaluate_s": 1.0, "total_s": 7.0}
+
+
+def test_example_episode_without_a_release_is_refused_and_closes_its_env(tmp_path, monkeypatch):
+    """An agent that saw no release has nothing to plot: a clear error, no file, env closed."""
+    from types import SimpleNamespace
+
+    made = []
+
+    class Env:
+        closed = False
+
+        def close(self):
+            self.closed = True
+
+    def make_env(env_id):
+        made.append(Env())
+        return made[-1]
+
+    monkeypatch.setattr(run_pipeline, "make_env", make_env)
+    monkeypatch.setattr(run_pipeline, "run_episode", lambda *a, **k: SimpleNamespace(path=[]))
+    agent = SimpleNamespace(release_time_=None)
+    path = tmp_path / "example.png"
+    with pytest.raises(RuntimeError, match="episode 3 .*never released the hand"):
+        run_pipeline.plot_example_episode("icub_collab_env/Heights-v3", agent, None, 3, path)
+    assert made[0].closed and not path.exists()

@@ -271,6 +271,10 @@ class OracleAgent(ReleaseAgent):
     ----------
     speed_fraction : float
         Peak speed of the reach as a fraction of ``max_hand_speed``.
+    rot_gain : float
+        Proportional gain (1/s) on the error to the goal orientation (``sorting`` only).
+    max_hand_rot_speed : float
+        Palm angular speed (rad/s) of action 1: the env's ``max_hand_rot_speed``.
     **kwargs
         See :class:`ReleaseAgent`.
     """

@@ -232,7 +232,9 @@ def track_path(
         ``(v_ref(t) + gain * (p_ref(t) - palm)) / max_speed`` saturated into [-1, 1]; after the
         path's end the reference is its last point with zero velocity.
     index : int
-        Index of the path point at or after ``t``.
+        End of the path segment that holds ``t``: the first path point after ``t`` (at least 1,
+        so 1 before the path starts and ``k + 1`` at ``t = ref_t[k]``), or the last point
+        (``n - 1``) from the path's end on or for a one-point path.
     """
     n = len(ref_t)
     if t >= ref_t[-1] or n == 1:

@@ -171,14 +171,14 @@ def group_noise(
     for name, (dims, var) in groups.items():
         idx = np.asarray(list(dims), dtype=int)
         if np.any(idx < 0) or np.any(idx >= n_dims):
-            raise ValueError(f"group {name!r}: dims must lie in [0, {n_dims}), got {list(idx)}")
+            raise ValueError(f"group {name!r}: dims must lie in [0, {n_dims}), got {idx.tolist()}")
         if not (np.isfinite(var) and var >= 0):
             raise ValueError(f"group {name!r}: variance must be finite and >= 0, got {var!r}")
         if np.any(np.isfinite(out[idx])):
-            raise ValueError(f"group {name!r}: dims {list(idx)} overlap another group")
+            raise ValueError(f"group {name!r}: dims {idx.tolist()} overlap another group")
         out[idx] = float(var)
     if np.any(np.isnan(out)):
-        raise ValueError(f"dims {list(np.flatnonzero(np.isnan(out)))} belong to no group")
+        raise ValueError(f"dims {np.flatnonzero(np.isnan(out)).tolist()} belong to no group")
     return out
 
 

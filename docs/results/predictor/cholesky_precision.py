@@ -20,22 +20,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import json  # noqa: E402
 import platform  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from cholesky_floor import median_ms  # noqa: E402  (the sibling script, 300 repetitions)
 
-PAIRS, P, REPS = 150, 49, 300
-
-
-def median_ms(fn, reps=REPS):
-    """Median wall time of ``fn()`` in ms."""
-    out = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return float(np.median(out)) * 1000
+PAIRS, P = 150, 49
 
 
 def main():

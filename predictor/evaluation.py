@@ -700,7 +700,10 @@ def recognise_recordings(
     """Recognition and end-point error of a model on recorded demonstrations (transfer check).
 
     Each recording of each task is observed up to a fraction of its samples (the 2017
-    protocol) and the model's MAP task and predicted end point are compared with the truth.
+    protocol: the first ``max(round(fraction * n), 2)`` of its ``n`` samples) and the model's
+    MAP task and predicted end point are compared with the truth. A recording that this
+    leaves with fewer than two samples to predict is skipped at that fraction and not
+    counted in ``n_tests``.
     With a model fitted on env demonstrations and the recordings of ``../shared/seed-data``,
     this says whether the simulated person moves like the real ones.
 
@@ -719,7 +722,8 @@ def recognise_recordings(
     -------
     list of dict
         Per fraction: ``observed``, ``n_tests``, ``recognition_pct``, ``endpoint_median_mm``
-        and ``recognition_by_task_pct``.
+        and ``recognition_by_task_pct`` (the percentages and the median are None when no
+        recording was tested at that fraction).
 
     Raises
     ------
@@ -754,8 +758,8 @@ def recognise_recordings(
             {
                 "observed": float(frac),
                 "n_tests": len(hits),
-                "recognition_pct": _r(100.0 * np.mean(hits), 1),
-                "endpoint_median_mm": _r(1e3 * np.median(ends), 1),
+                "recognition_pct": _r(100.0 * np.mean(hits), 1) if hits else None,
+                "endpoint_median_mm": _r(1e3 * np.median(ends), 1) if ends else None,
                 "recognition_by_task_pct": {
                     k: _r(100.0 * np.mean(v), 1) for k, v in by_task.items()
                 },

@@ -6,6 +6,7 @@ test checks what a docstring or docs/agent.md says, not incidental numbers.
 
 import sys
 import types
+import warnings
 
 import numpy as np
 import pytest
@@ -177,6 +178,27 @@ def test_recognise_recordings_observes_the_fraction_and_scores_task_and_end_poin
     model = _ScoringModel(answers)
     recognise_recordings(model, data, [0.4])
     assert [y.shape[1] for _, y in model.seen] == [3, 3, 3]
+
+
+def test_recognise_recordings_skips_recordings_left_with_too_little_to_predict():
+    """At least 2 samples are observed; a recording left with fewer than 2 to predict is not
+    tested; a fraction that tests nothing gives None, not NaN, and no warning."""
+    short, long_ = _recording(3, [0.1, 0.0, 0.0], 0.0), _recording(20, [0.1, 0.0, 0.0], 0.0)
+    model = _ScoringModel([("left", [0.1, 0, 0])] * 4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        low, high = recognise_recordings(model, {"left": [short, long_]}, [0.05, 0.9])
+    # 0.05: 2 samples of each (the floor); the 3-sample recording has 1 left, so it is skipped;
+    # 0.9: 18 of 20 leave 2 to predict, so the long one is tested; the short one never is
+    assert [len(t) for t, _ in model.seen] == [2, 18]
+    assert low["n_tests"] == 1 and high["n_tests"] == 1
+    model = _ScoringModel([])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (row,) = recognise_recordings(model, {"left": [short]}, [0.5])
+    assert row["n_tests"] == 0 and model.seen == []
+    assert row["recognition_pct"] is None and row["endpoint_median_mm"] is None
+    assert row["recognition_by_task_pct"] == {}
 
 
 def test_rl_agent_of_an_env_built_without_gym_make_is_loaded_without_an_env_check(monkeypatch):

@@ -267,6 +267,17 @@ class IntentionPredictor:
         state : OnlineState
         """
         self.add(t, y)
+        return self.recognise()
+
+    def recognise(self) -> OnlineState:
+        """Recognise from the samples added so far and update the decision (no new sample).
+
+        Returns
+        -------
+        state : OnlineState
+        """
+        if self._n == 0:
+            raise ValueError("no sample has been added yet")
         rec = self.model.recognise_from_stats(self.stats(), self.dims, self.method)
         conf = rec.confidence
         if self.temperature != 1.0:

@@ -57,6 +57,23 @@ def test_commit_rule(model):
     assert all(d == UNDECIDED for d in decisions[:first])
 
 
+def test_recognise_after_add_equals_update(model):
+    """recognise() after add() gives update()'s state, and refuses an empty predictor."""
+    rng = np.random.default_rng(3)
+    t, y = reach(GOALS["b"], 0.9, onset=0.2, rng=rng)
+    # not sticky: the decision is the rule applied to the latest recognition only
+    by_update, by_add = (IntentionPredictor(model, sticky=False) for _ in range(2))
+    with pytest.raises(ValueError, match="no sample has been added yet"):
+        by_add.recognise()
+    for k in range(40):
+        a = by_update.update(t[k], y[k])
+        by_add.add(t[k], y[k])
+    b = by_add.recognise()
+    assert (a.n_samples, a.decision) == (b.n_samples, b.decision)
+    np.testing.assert_allclose(b.recognition.log_evidence, a.recognition.log_evidence)
+    assert b.confidence == pytest.approx(a.confidence)
+
+
 def test_online_bad_input(model):
     online = IntentionPredictor(model)
     with pytest.raises(ValueError, match="3 values"):

@@ -14,20 +14,9 @@ import pytest
 from predictor.agent import ObsLayout, ProMPAgent
 from predictor.evaluation import load_sb3, markdown_table, recognise_recordings
 
-from .conftest import HEIGHTS
+from .conftest import HEIGHTS, MOVED_LAYOUT, reach_obs, to_moved_layout, wrench_release_step
 
 LAY = ObsLayout()
-
-
-def reach_obs(k, contact=1.0, size=LAY.size):
-    """A guided reach upward at 0.2 m/s, sampled at 100 Hz (v0 layout)."""
-    obs = np.zeros(size)
-    obs[LAY.time] = 0.01 * k
-    obs[LAY.palm_pos] = [-0.26, -0.10, 0.05 + 2e-3 * k]
-    obs[LAY.contact] = contact
-    if size == LAY.size_with_quat:
-        obs[LAY.palm_quat] = [1.0, 0.0, 0.0, 0.0]
-    return obs
 
 
 def release(agent, k_release=40, size=LAY.size):
@@ -313,21 +302,7 @@ def test_the_extrapolating_reference_refuses_a_negative_horizon_or_speed(kwargs,
 
 def test_the_agent_reads_the_observation_through_the_layout_it_is_given(heights_model):
     """A layout with other indices: the agent fed the same reach there plans the same path."""
-    moved = ObsLayout(
-        palm_pos=slice(0, 3),
-        palm_vel=slice(3, 6),
-        wrench=slice(6, 12),
-        contact=12,
-        time=13,
-        palm_quat=slice(31, 35),
-    )
-
-    def remap(obs):
-        out = np.zeros(LAY.size)
-        out[moved.palm_pos], out[moved.palm_vel] = obs[LAY.palm_pos], obs[LAY.palm_vel]
-        out[moved.wrench], out[moved.contact] = obs[LAY.wrench], obs[LAY.contact]
-        out[moved.time] = obs[LAY.time]
-        return out
+    moved, remap = MOVED_LAYOUT, to_moved_layout
 
     plain, other = ProMPAgent(heights_model), ProMPAgent(heights_model, layout=moved)
     assert other.layout is moved
@@ -388,14 +363,8 @@ def test_the_documented_defaults_of_the_agent(heights_model):
     assert agent.undecided == "commit" and agent.release == "wrench"
     f0 = np.array([0.0, 0.0, -2.4])
     forces = [f0] * 5 + [f0 + [1.05, 0.0, 0.0]] * 10 + [f0 + [0.29, 0.0, 0.0]] * 10
-    agent.reset()
-    for k, force in enumerate(forces):
-        obs = reach_obs(k)
-        obs[LAY.wrench][:3] = force
-        agent.act(obs)
-        if agent.phase != "guided":
-            break
-    assert k == 19  # armed at sample 5 (1.05 N > 1 N), the 5th quiet sample is sample 19
+    # armed at sample 5 (1.05 N > 1 N), the 5th quiet sample is sample 19
+    assert wrench_release_step(agent, forces) == 19
 
 
 def test_the_feed_forward_is_the_paths_velocity_from_the_first_segment_on(heights_model):

@@ -14,20 +14,9 @@ from icub_collab_env.faithfulness import simulate_demos
 from predictor.agent import ObsLayout, ProMPAgent, saturate
 from predictor.recognition import IntentionModel
 
-from .conftest import HEIGHTS
+from .conftest import HEIGHTS, MOVED_LAYOUT, reach_obs, to_moved_layout, wrench_release_step
 
 LAY = ObsLayout()
-
-
-def reach_obs(k: int, contact: float = 1.0, size: int = LAY.size) -> NDArray[np.float64]:
-    """A guided reach upward at 0.2 m/s, sampled at 100 Hz (v0 layout)."""
-    obs = np.zeros(size)
-    obs[LAY.time] = 0.01 * k
-    obs[LAY.palm_pos] = [-0.26, -0.10, 0.05 + 2e-3 * k]
-    obs[LAY.contact] = contact
-    if size == LAY.size_with_quat:
-        obs[LAY.palm_quat] = [1.0, 0.0, 0.0, 0.0]
-    return obs
 
 
 def release(agent: ProMPAgent, k_release: int = 40, size: int = LAY.size) -> NDArray[np.float32]:
@@ -55,19 +44,6 @@ def test_a_position_only_agent_on_the_sorting_observation_adds_no_turn(
     np.testing.assert_array_equal(a6[3:], 0.0)
     later = reach_obs(60, contact=0.0, size=LAY.size_with_quat)
     np.testing.assert_array_equal(wide.act(later)[3:], 0.0)
-
-
-def wrench_release_step(agent: ProMPAgent, forces: list[NDArray[np.float64]]) -> int | None:
-    """Reset, then feed a guided reach whose wrist force follows ``forces`` (the contact flag
-    stays 1); the sample at which the agent left the guided phase, or None."""
-    agent.reset()
-    for k, force in enumerate(forces):
-        obs = reach_obs(k)
-        obs[LAY.wrench][:3] = force
-        agent.act(obs)
-        if agent.phase != "guided":
-            return k
-    return None
 
 
 F0 = np.array([0.0, 0.0, -2.4])
@@ -236,21 +212,7 @@ def test_the_release_agents_read_the_observation_through_the_layout_they_are_giv
     """A layout with other indices: fed the same reach there, an agent acts the same."""
     from predictor.references import ExtrapolateAgent, NearestAgent
 
-    moved = ObsLayout(
-        palm_pos=slice(0, 3),
-        palm_vel=slice(3, 6),
-        wrench=slice(6, 12),
-        contact=12,
-        time=13,
-        palm_quat=slice(31, 35),
-    )
-
-    def remap(obs: NDArray[np.float64]) -> NDArray[np.float64]:
-        out = np.zeros(LAY.size)
-        out[moved.palm_pos], out[moved.palm_vel] = obs[LAY.palm_pos], obs[LAY.palm_vel]
-        out[moved.wrench], out[moved.contact] = obs[LAY.wrench], obs[LAY.contact]
-        out[moved.time] = obs[LAY.time]
-        return out
+    moved, remap = MOVED_LAYOUT, to_moved_layout
 
     targets = {"up": [-0.26, -0.1, 0.35], "left": [-0.26, 0.2, 0.05]}
     for make in (ExtrapolateAgent, lambda **kw: NearestAgent(targets, **kw)):

@@ -491,7 +491,6 @@ class ProMPAgent:
         self.recognition_: Recognition | None = None
         self.release_time_: float | None = None
         self._n_guided = 0
-        self._stale = False  # samples added since the last recognition
         self._too_long = False
         self._last_t = -np.inf
         self._f0: NDArray[np.float64] | None = None
@@ -560,16 +559,12 @@ class ProMPAgent:
                 elif released or self._n_guided % self.recognise_every == 0:
                     state = self.predictor.update(t, y)
                     self.recognition_ = state.recognition
-                    self._stale = False
                 else:
                     self.predictor.add(t, y)
-                    self._stale = True
-            elif released and self._stale and not self._too_long:
-                # a release that repeats the last time stamp: the last guided sample was only
-                # added, so recognise it now (the last guided sample is always recognised)
-                state = self.predictor.recognise()
-                self.recognition_ = state.recognition
-                self._stale = False
+            elif released and not self._too_long:
+                # a release that repeats the last time stamp: the last guided sample may have
+                # been only added, so recognise now (the last guided sample is always recognised)
+                self.recognition_ = self.predictor.recognise().recognition
             if not released:
                 return np.zeros(n_act, dtype=np.float32)
             self._on_release(obs, t)
